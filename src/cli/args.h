@@ -1,0 +1,32 @@
+// A small flag parser for the subcommands: positional arguments, `--flag VALUE`, `-o VALUE`,
+// boolean flags, and repeated flags. Unknown flags and missing values are InputErrors.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace slitmap::cli {
+
+class Args {
+ public:
+  // value_flags take a value; bool_flags do not.
+  Args(const std::string& command, const std::vector<std::string>& argv, const std::set<std::string>& value_flags,
+       const std::set<std::string>& bool_flags);
+  bool has(const std::string& flag) const;
+  std::string get(const std::string& flag, const std::string& fallback = "") const;
+  std::vector<std::string> all(const std::string& flag) const;
+  int getInt(const std::string& flag, int fallback) const;
+  long getLong(const std::string& flag, long fallback) const;
+  double getDouble(const std::string& flag, double fallback) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+  bool help() const { return has("--help"); }
+
+ private:
+  std::string command_;
+  std::multimap<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+};
+
+}  // namespace slitmap::cli

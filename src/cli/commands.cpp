@@ -1,0 +1,159 @@
+// The subcommands: parse flags, call the library, write outputs atomically.
+#include "commands.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "args.h"
+#include "slitmap/atomic_file.h"
+#include "slitmap/error.h"
+#include "slitmap/generate.h"
+#include "slitmap/mapped_mesh_io.h"
+#include "slitmap/mesh_io.h"
+#include "slitmap/pipeline.h"
+#include "slitmap/report.h"
+
+namespace slitmap::cli {
+
+namespace {
+
+const char* kCommonHelp =
+    "  --weld EPS         also merge vertices closer than EPS (default: only identical positions)\n"
+    "  --component K      map connected component K (by decreasing size; default: the largest)\n"
+    "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
+    "  --quiet            no progress lines on stderr\n";
+
+Eigen::Vector3d parsePoint(const std::string& flag, const std::string& s) {
+  std::istringstream ss(s);
+  double x, y, z;
+  char c1, c2;
+  if (!(ss >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || !ss.eof() || !std::isfinite(x + y + z))
+    throw InputError(flag + " expects X,Y,Z, got '" + s + "'");
+  return {x, y, z};
+}
+
+const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json"};
+
+void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
+  clean.weld_eps = a.getDouble("--weld", 0.0);
+  if (clean.weld_eps < 0) throw InputError("--weld must be >= 0");
+  clean.component = a.getInt("--component", -1);
+  if (a.has("--component") && clean.component < 0) throw InputError("--component must be >= 0");
+  for (const auto& p : a.all("--puncture")) topo.punctures.push_back(parsePoint("--puncture", p));
+}
+
+std::string singleInput(const Args& a, const char* cmd) {
+  if (a.positional().size() != 1)
+    throw InputError(std::string(cmd) + ": expected exactly one mesh file (see slitmap " + cmd + " --help)");
+  protectInputPath(a.positional()[0]);
+  return a.positional()[0];
+}
+
+}  // namespace
+
+int cmdInfo(const std::vector<std::string>& argv) {
+  std::set<std::string> values = kCommonValues;
+  Args a("info", argv, values, {"--quiet"});
+  if (a.help()) {
+    std::printf("usage: slitmap info MESH [--json FILE] [options]\n\n"
+                "Reads and cleans MESH and lists counts, defects fixed, genus, the edits that\n"
+                "bring it to genus 0 with >= 2 boundary loops, and every boundary loop with the\n"
+                "index that `slitmap map --outer/--inner` use.\n\n%s",
+                kCommonHelp);
+    return 0;
+  }
+  const std::string input = singleInput(a, "info");
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  CleanOptions clean;
+  TopologyOptions topo;
+  readCommon(a, clean, topo);
+  Progress progress(a.has("--quiet"));
+  PreparedSurface s = prepareSurface(input, clean, topo, progress);
+  std::fputs(infoSummary(s).c_str(), stdout);
+  if (a.has("--json")) {
+    nlohmann::json j = infoReport(s);
+    addRunStats(j, progress);
+    writeJson(a.get("--json"), j);
+  }
+  return 0;
+}
+
+int cmdMap(const std::vector<std::string>& argv) {
+  std::set<std::string> values = kCommonValues;
+  values.insert({"-o", "--output", "--domain", "--outer", "--inner", "--ordering"});
+  Args a("map", argv, values, {"--quiet"});
+  if (a.help()) {
+    std::printf("usage: slitmap map MESH -o OUT.obj|OUT.ply [options]\n\n"
+                "Computes the slit map and writes MESH (cleaned, with the topology edits) with the\n"
+                "domain coordinates as per-corner texture coordinates.\n\n"
+                "  -o, --output FILE  .obj or .ply\n"
+                "  --domain D         parallel (default): U = v/2pi, V = u/log rho, gamma_0 at V=0;\n"
+                "                     circular: the unit disk scaled into the unit square\n"
+                "  --outer I          boundary loop index of gamma_0 (default 0, see slitmap info)\n"
+                "  --inner J          boundary loop index of gamma_1 (default 1)\n"
+                "  --json FILE        the JSON report (schema in README)\n"
+                "  --ordering O       fill-reducing ordering: amd (default), metis, auto\n%s",
+                kCommonHelp);
+    return 0;
+  }
+  const std::string input = singleInput(a, "map");
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty()) throw InputError("map: -o OUT.obj|OUT.ply is required");
+  const std::string ext = fileExtension(out);
+  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
+  checkOutputPath(out);
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  MapRequest req;
+  req.input = input;
+  readCommon(a, req.clean, req.topology);
+  const std::string domain = a.get("--domain", "parallel");
+  if (domain == "parallel") req.domain = Domain::Parallel;
+  else if (domain == "circular") req.domain = Domain::Circular;
+  else throw InputError("map: --domain must be parallel or circular, got '" + domain + "'");
+  req.map.outer = a.getInt("--outer", 0);
+  req.map.inner = a.getInt("--inner", 1);
+  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  Progress progress(a.has("--quiet"));
+  MapResult r = runSlitMap(req, progress);
+  progress.begin("write");
+  writeMeshWithCornerUV(out, r.surface.clean.mesh, r.uv,
+                        std::string(domain) + " slit map of " + input + ", log_rho " + std::to_string(r.map.log_rho));
+  progress.end();
+  std::fputs(mapSummary(r).c_str(), stdout);
+  if (a.has("--json")) writeJson(a.get("--json"), mapReport(r, progress));
+  return 0;
+}
+
+int cmdGenerate(const std::vector<std::string>& argv) {
+  Args a("generate", argv, {"-o", "--output", "--faces", "--h", "--seed"}, {});
+  if (a.help() || a.positional().size() != 1) {
+    std::printf("usage: slitmap generate KIND -o FILE.obj [--faces N] [--h H] [--seed S]\n\n"
+                "KIND: face (bumpy face-like shell, 4 loops, UVs), planar3 (disk with 3 holes),\n"
+                "annulus, eccentric (disk minus an off-centre disk), cylinder, sphere, torus,\n"
+                "sheet (bumpy sheet with 8 boundary loops, for benchmarks)\n");
+    return a.help() ? 0 : 2;
+  }
+  const std::string kind = a.positional()[0];
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty()) throw InputError("generate: -o FILE.obj is required");
+  checkOutputPath(out);
+  const double h = a.getDouble("--h", 0.05);
+  const long faces = a.getLong("--faces", 20000);
+  const unsigned seed = unsigned(a.getLong("--seed", 1));
+  if (!(h > 1e-4) || faces < 100 || faces > 50000000) throw InputError("generate: --h or --faces out of range");
+  SourceMesh m;
+  if (kind == "face") m = makeFaceShell(faces, seed);
+  else if (kind == "planar3") m = makePlanarThreeHoles(h);
+  else if (kind == "annulus") m = meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0, 0}, 0.4)}, h, 0.15, seed);
+  else if (kind == "eccentric") m = meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0.3, 0}, 0.3)}, h, 0.15, seed);
+  else if (kind == "cylinder") m = meshCylinder(1.0, 2.0, h);
+  else if (kind == "sphere") m = meshSphere(1.0, 5);
+  else if (kind == "torus") m = meshTorus(1.0, 0.4, h);
+  else if (kind == "sheet") m = makeBenchmarkSheet(faces, seed);
+  else throw InputError("generate: unknown kind '" + kind + "'");
+  writeSourceObj(out, m);
+  std::printf("%s: %zu vertices, %zu triangles\n", out.c_str(), m.positions.size(), m.triangles.size());
+  return 0;
+}
+
+}  // namespace slitmap::cli

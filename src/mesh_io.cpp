@@ -1,0 +1,624 @@
+// Mesh input (see mesh_io.h). OpenMesh's readers feed a SoupImporter that records vertices,
+// polygons and per-corner UVs as they are, so that non-manifold scans survive reading (an
+// OpenMesh mesh cannot hold them); cleaning happens afterwards in mesh_clean.cpp.
+#include "slitmap/mesh_io.h"
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <tiny_gltf.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "slitmap/error.h"
+
+namespace fs = std::filesystem;
+
+namespace slitmap {
+
+std::string fileExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty() && ext[0] == '.') ext = ext.substr(1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+namespace {
+
+using OpenMesh::IO::BaseImporter;
+using OMVH = OpenMesh::VertexHandle;
+using OMFH = OpenMesh::FaceHandle;
+using OMHH = OpenMesh::HalfedgeHandle;
+
+// Collects what an OpenMesh reader reports, without building connectivity.
+class SoupImporter : public BaseImporter {
+ public:
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::vector<int>> polygons;
+  std::vector<std::vector<Eigen::Vector2f>> polygon_uv;  // per polygon, per corner (or empty)
+  std::vector<int> polygon_texindex;
+  std::vector<Eigen::Vector4f> colors;
+  std::vector<char> has_color;
+  std::map<int, std::string> textures;
+  long bad_index = -1;   // first out-of-range vertex index seen
+  long bad_polygon = -1;
+
+  OMVH add_vertex(const OpenMesh::Vec3f& p) override { return add_vertex(OpenMesh::Vec3d(p)); }
+  OMVH add_vertex(const OpenMesh::Vec3d& p) override {
+    points.emplace_back(p[0], p[1], p[2]);
+    colors.emplace_back(1, 1, 1, 1);
+    has_color.push_back(0);
+    return OMVH(int(points.size()) - 1);
+  }
+  OMVH add_vertex() override { return add_vertex(OpenMesh::Vec3d(0, 0, 0)); }
+  OMHH add_edge(OMVH, OMVH) override { return OMHH(); }
+  OMFH add_face(const VHandles& idx) override {
+    std::vector<int> poly;
+    poly.reserve(idx.size());
+    for (const auto& vh : idx) {
+      if (!vh.is_valid() || vh.idx() >= int(points.size())) {
+        if (bad_index < 0) { bad_index = vh.idx(); bad_polygon = long(polygons.size()); }
+        return OMFH();
+      }
+      poly.push_back(vh.idx());
+    }
+    polygons.push_back(std::move(poly));
+    polygon_uv.emplace_back();
+    polygon_texindex.push_back(-1);
+    return OMFH(int(polygons.size()) - 1);
+  }
+  OMFH add_face(OMHH) override { return OMFH(); }
+  void add_face_texcoords(OMFH fh, OMVH, const std::vector<OpenMesh::Vec2f>& uv) override {
+    if (!fh.is_valid() || fh.idx() >= int(polygons.size())) return;
+    auto& dst = polygon_uv[fh.idx()];
+    dst.clear();
+    for (const auto& t : uv) dst.emplace_back(t[0], t[1]);
+  }
+  void add_face_texcoords(OMFH fh, OMVH vh, const std::vector<OpenMesh::Vec3f>& uv) override {
+    std::vector<OpenMesh::Vec2f> uv2;
+    for (const auto& t : uv) uv2.emplace_back(t[0], t[1]);
+    add_face_texcoords(fh, vh, uv2);
+  }
+  void set_face_texindex(OMFH fh, int id) override {
+    if (fh.is_valid() && fh.idx() < int(polygons.size())) polygon_texindex[fh.idx()] = id;
+  }
+  void set_point(OMVH vh, const OpenMesh::Vec3f& p) override {
+    if (valid(vh)) points[vh.idx()] = Eigen::Vector3d(p[0], p[1], p[2]);
+  }
+  void set_halfedge(OMVH, OMHH) override {}
+  void set_normal(OMVH, const OpenMesh::Vec3f&) override {}
+  void set_normal(OMVH, const OpenMesh::Vec3d&) override {}
+  void set_color(OMVH vh, const OpenMesh::Vec3uc& c) override {
+    setColor(vh, Eigen::Vector4f(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f, 1.f));
+  }
+  void set_color(OMVH vh, const OpenMesh::Vec4uc& c) override {
+    setColor(vh, Eigen::Vector4f(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f, c[3] / 255.f));
+  }
+  void set_color(OMVH vh, const OpenMesh::Vec3f& c) override { setColor(vh, Eigen::Vector4f(c[0], c[1], c[2], 1.f)); }
+  void set_color(OMVH vh, const OpenMesh::Vec4f& c) override { setColor(vh, Eigen::Vector4f(c[0], c[1], c[2], c[3])); }
+  void set_texcoord(OMVH, const OpenMesh::Vec2f&) override {}
+  void set_status(OMVH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_next(OMHH, OMHH) override {}
+  void set_face(OMHH, OMFH) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(OMHH, const OpenMesh::Vec2f&) override {}
+  void set_texcoord(OMVH, const OpenMesh::Vec3f&) override {}
+  void set_texcoord(OMHH, const OpenMesh::Vec3f&) override {}
+  void set_status(OMHH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4uc&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3f&) override {}
+  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4f&) override {}
+  void set_status(OpenMesh::EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_normal(OMFH, const OpenMesh::Vec3f&) override {}
+  void set_normal(OMFH, const OpenMesh::Vec3d&) override {}
+  void set_color(OMFH, const OpenMesh::Vec3uc&) override {}
+  void set_color(OMFH, const OpenMesh::Vec4uc&) override {}
+  void set_color(OMFH, const OpenMesh::Vec3f&) override {}
+  void set_color(OMFH, const OpenMesh::Vec4f&) override {}
+  void set_status(OMFH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void add_texture_information(int id, std::string name) override { textures[id] = name; }
+  bool is_triangle_mesh() const override { return false; }
+  size_t n_vertices() const override { return points.size(); }
+  size_t n_faces() const override { return polygons.size(); }
+  size_t n_edges() const override { return 0; }
+
+ private:
+  bool valid(OMVH vh) const { return vh.is_valid() && vh.idx() < int(points.size()); }
+  void setColor(OMVH vh, const Eigen::Vector4f& c) {
+    if (!valid(vh)) return;
+    colors[vh.idx()] = c;
+    has_color[vh.idx()] = 1;
+  }
+};
+
+// ---- Minimal PLY header parsing, only to read `tristrips` elements OpenMesh skips ----
+struct PlyProperty {
+  std::string name, type, count_type;  // count_type non-empty for list properties
+};
+struct PlyElement {
+  std::string name;
+  long count = 0;
+  std::vector<PlyProperty> props;
+};
+struct PlyHeader {
+  std::string format;  // ascii, binary_little_endian, binary_big_endian
+  std::vector<PlyElement> elements;
+  std::streamoff data_offset = 0;
+};
+
+int plyTypeSize(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+PlyHeader readPlyHeader(std::istream& in, const std::string& path) {
+  PlyHeader h;
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0)
+    throw InputError(fileMessage(path, "not a PLY file (missing 'ply' magic)"));
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string kw;
+    ss >> kw;
+    if (kw == "format") ss >> h.format;
+    else if (kw == "element") {
+      PlyElement e;
+      ss >> e.name >> e.count;
+      h.elements.push_back(e);
+    } else if (kw == "property" && !h.elements.empty()) {
+      PlyProperty p;
+      std::string t;
+      ss >> t;
+      if (t == "list") ss >> p.count_type >> p.type >> p.name;
+      else { p.type = t; ss >> p.name; }
+      if (plyTypeSize(p.type) == 0 || (!p.count_type.empty() && plyTypeSize(p.count_type) == 0))
+        throw InputError(fileMessage(path, "PLY header has an unknown property type '" + line + "'"));
+      h.elements.back().props.push_back(p);
+    } else if (kw == "end_header") {
+      h.data_offset = in.tellg();
+      return h;
+    }
+  }
+  throw InputError(fileMessage(path, "PLY header has no end_header (truncated file)"));
+}
+
+double readBinaryScalar(std::istream& in, const std::string& type, bool big_endian, bool& ok) {
+  unsigned char buf[8];
+  const int n = plyTypeSize(type);
+  if (!in.read(reinterpret_cast<char*>(buf), n)) { ok = false; return 0; }
+  if (big_endian) std::reverse(buf, buf + n);
+  if (type == "char" || type == "int8") return double(*reinterpret_cast<int8_t*>(buf));
+  if (type == "uchar" || type == "uint8") return double(buf[0]);
+  int16_t s; uint16_t us; int32_t i; uint32_t ui; float f; double d;
+  if (type == "short" || type == "int16") { std::memcpy(&s, buf, 2); return s; }
+  if (type == "ushort" || type == "uint16") { std::memcpy(&us, buf, 2); return us; }
+  if (type == "int" || type == "int32") { std::memcpy(&i, buf, 4); return i; }
+  if (type == "uint" || type == "uint32") { std::memcpy(&ui, buf, 4); return ui; }
+  if (type == "float" || type == "float32") { std::memcpy(&f, buf, 4); return f; }
+  std::memcpy(&d, buf, 8);
+  return d;
+}
+
+// Reads every strip of the `tristrips` element(s) as triangles (strips restart at -1; the
+// winding alternates along a strip).
+void readPlyTristrips(const std::string& path, SoupImporter& soup) {
+  std::ifstream in(path, std::ios::binary);
+  PlyHeader h = readPlyHeader(in, path);
+  const bool ascii = h.format == "ascii";
+  const bool big = h.format == "binary_big_endian";
+  in.seekg(h.data_offset);
+  const int nverts = int(soup.points.size());
+  for (const PlyElement& e : h.elements) {
+    const bool strips = e.name == "tristrips";
+    for (long r = 0; r < e.count; ++r) {
+      for (const PlyProperty& p : e.props) {
+        bool ok = true;
+        auto scalar = [&](const std::string& type) -> double {
+          if (ascii) { double x; if (!(in >> x)) ok = false; return x; }
+          return readBinaryScalar(in, type, big, ok);
+        };
+        if (p.count_type.empty()) { scalar(p.type); }
+        else {
+          const long n = long(scalar(p.count_type));
+          if (!ok || n < 0) throw InputError(fileMessage(path, "truncated PLY data in element '" + e.name + "'"));
+          std::vector<int> strip;
+          if (strips) strip.reserve(size_t(n));
+          for (long k = 0; k < n && ok; ++k) {
+            const double x = scalar(p.type);
+            if (strips) strip.push_back(int(x));
+          }
+          if (strips && ok) {
+            std::vector<int> run;
+            auto flush = [&]() {
+              for (size_t k = 2; k < run.size(); ++k) {
+                int a = run[k - 2], b = run[k - 1], c = run[k];
+                if (k % 2 == 1) std::swap(a, b);
+                for (int idx : {a, b, c})
+                  if (idx < 0 || idx >= nverts) {
+                    if (soup.bad_index < 0) { soup.bad_index = idx; soup.bad_polygon = long(soup.polygons.size()); }
+                    return;
+                  }
+                soup.polygons.push_back({a, b, c});
+                soup.polygon_uv.emplace_back();
+                soup.polygon_texindex.push_back(-1);
+              }
+              run.clear();
+            };
+            for (int idx : strip) {
+              if (idx < 0) flush(); else run.push_back(idx);
+            }
+            flush();
+          }
+        }
+        if (!ok) throw InputError(fileMessage(path, "truncated PLY data in element '" + e.name + "'"));
+      }
+    }
+  }
+}
+
+// Checks the byte count a binary PLY needs against the file size (OpenMesh's reader does
+// not report truncation; it would silently return fewer elements).
+void checkPlyComplete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  PlyHeader h = readPlyHeader(in, path);
+  if (h.format == "ascii") return;
+  const auto size = std::streamoff(fs::file_size(path));
+  std::streamoff need = h.data_offset;
+  in.seekg(h.data_offset);
+  for (const PlyElement& e : h.elements) {
+    bool fixed = true;
+    std::streamoff row = 0;
+    for (const PlyProperty& p : e.props) {
+      if (!p.count_type.empty()) fixed = false;
+      else row += plyTypeSize(p.type);
+    }
+    if (fixed) {
+      need += row * e.count;
+      in.seekg(need);
+      continue;
+    }
+    // Variable-size rows: walk them.
+    const bool big = h.format == "binary_big_endian";
+    for (long r = 0; r < e.count; ++r)
+      for (const PlyProperty& p : e.props) {
+        bool ok = true;
+        if (p.count_type.empty()) { in.seekg(plyTypeSize(p.type), std::ios::cur); need += plyTypeSize(p.type); }
+        else {
+          const long n = long(readBinaryScalar(in, p.count_type, big, ok));
+          if (!ok || n < 0) throw InputError(fileMessage(path, "truncated binary PLY (element '" + e.name + "' ends early)"));
+          const std::streamoff skip = std::streamoff(n) * plyTypeSize(p.type);
+          in.seekg(skip, std::ios::cur);
+          need += plyTypeSize(p.count_type) + skip;
+        }
+        if (need > size)
+          throw InputError(fileMessage(path, "truncated binary PLY (element '" + e.name + "' ends early)"));
+      }
+  }
+  if (need > size) throw InputError(fileMessage(path, "truncated binary PLY (data ends early)"));
+}
+
+bool plyHasElement(const std::string& path, const std::string& name) {
+  std::ifstream in(path, std::ios::binary);
+  PlyHeader h = readPlyHeader(in, path);
+  for (const auto& e : h.elements)
+    if (e.name == name && e.count > 0) return true;
+  return false;
+}
+
+void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out) {
+  if (ext == "ply") checkPlyComplete(path);
+  SoupImporter soup;
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceTexCoord;
+  // OpenMesh prints warnings for skipped elements; keep stderr for slitmap's own lines.
+  std::streambuf* old = std::cerr.rdbuf();
+  std::ostringstream sink;
+  std::cerr.rdbuf(sink.rdbuf());
+  omlog().disable();
+  omerr().disable();
+  omout().disable();
+  bool ok = false;
+  try {
+    ok = OpenMesh::IO::IOManager().read(path, soup, opt);
+  } catch (...) {
+    ok = false;
+  }
+  std::cerr.rdbuf(old);
+  if (!ok && soup.points.empty())
+    throw InputError(fileMessage(path, "cannot parse " + ext + " file (malformed or truncated)"));
+  if (ext == "ply" && soup.polygons.empty() && plyHasElement(path, "tristrips")) {
+    readPlyTristrips(path, soup);
+    out.notes.push_back("faces read from a PLY 'tristrips' element");
+  }
+  if (soup.bad_index >= 0 || (!ok && !soup.points.empty() && soup.polygons.empty()))
+    throw InputError(fileMessage(path, "face " + std::to_string(soup.bad_polygon) +
+                                           " references vertex index " + std::to_string(soup.bad_index) +
+                                           " out of range (file has " + std::to_string(soup.points.size()) + " vertices)"));
+  out.positions = std::move(soup.points);
+  bool any_color = std::any_of(soup.has_color.begin(), soup.has_color.end(), [](char c) { return c != 0; });
+  if (any_color) out.vertex_colors = std::move(soup.colors);
+  bool any_uv = std::any_of(soup.polygon_uv.begin(), soup.polygon_uv.end(), [](const auto& v) { return !v.empty(); });
+  out.polygons_read = long(soup.polygons.size());
+  for (size_t f = 0; f < soup.polygons.size(); ++f) {
+    const auto& poly = soup.polygons[f];
+    if (poly.size() < 3) continue;
+    if (poly.size() > 3) ++out.polygons_triangulated;
+    const auto& uv = soup.polygon_uv[f];
+    const bool has_uv = any_uv && uv.size() == poly.size();
+    for (size_t k = 1; k + 1 < poly.size(); ++k) {  // fan triangulation
+      out.triangles.push_back({poly[0], poly[k], poly[k + 1]});
+      if (any_uv) {
+        if (has_uv) out.corner_uv.push_back({uv[0], uv[k], uv[k + 1]});
+        else out.corner_uv.push_back({Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0)});
+      }
+    }
+  }
+  if (!soup.textures.empty()) {
+    // The first texture the faces use (OBJ: map_Kd of the first material with one).
+    int id = soup.textures.begin()->first;
+    for (int t : soup.polygon_texindex)
+      if (t >= 0 && soup.textures.count(t)) { id = t; break; }
+    fs::path tex = soup.textures[id];
+    if (tex.is_relative()) tex = fs::path(path).parent_path() / tex;
+    out.base_color.path = tex.lexically_normal().string();
+    if (soup.textures.size() > 1)
+      out.notes.push_back("file references " + std::to_string(soup.textures.size()) +
+                          " textures; only the first used one is the base colour");
+  }
+}
+
+// ---- glTF 2.0 through tinygltf ----
+
+// Keeps images encoded: slitmap decodes textures with OpenImageIO when it bakes.
+bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->width = -1;
+  image->height = -1;
+  return true;
+}
+
+const unsigned char* accessorData(const tinygltf::Model& m, const tinygltf::Accessor& a, size_t& stride,
+                                  const std::string& path) {
+  if (a.sparse.isSparse) throw InputError(fileMessage(path, "sparse glTF accessors are not supported"));
+  if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
+    throw InputError(fileMessage(path, "glTF accessor without a valid bufferView"));
+  const auto& view = m.bufferViews[a.bufferView];
+  if (view.buffer < 0 || view.buffer >= int(m.buffers.size()))
+    throw InputError(fileMessage(path, "glTF bufferView without a valid buffer"));
+  const auto& buf = m.buffers[view.buffer];
+  const int comp = tinygltf::GetNumComponentsInType(a.type);
+  const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
+  if (comp <= 0 || csize <= 0) throw InputError(fileMessage(path, "glTF accessor has an unknown type"));
+  stride = a.ByteStride(view);
+  if (stride == 0 || stride == size_t(-1)) stride = size_t(comp * csize);
+  const size_t begin = view.byteOffset + a.byteOffset;
+  const size_t need = a.count == 0 ? 0 : begin + stride * (a.count - 1) + size_t(comp * csize);
+  if (need > buf.data.size() || view.byteOffset + view.byteLength > buf.data.size())
+    throw InputError(fileMessage(path, "glTF accessor reaches past the end of its buffer (truncated file?)"));
+  return buf.data.data() + begin;
+}
+
+double readComponent(const unsigned char* p, int componentType, bool normalized) {
+  switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE: { double d; std::memcpy(&d, p, 8); return d; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t b = int8_t(p[0]); return normalized ? std::max(b / 127.0, -1.0) : b; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t s; std::memcpy(&s, p, 2); return normalized ? s / 65535.0 : s; }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t s; std::memcpy(&s, p, 2); return normalized ? std::max(s / 32767.0, -1.0) : s; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; std::memcpy(&u, p, 4); return u; }
+    case TINYGLTF_COMPONENT_TYPE_INT: { int32_t i; std::memcpy(&i, p, 4); return i; }
+  }
+  return 0;
+}
+
+// Reads accessor element i as up to 4 doubles.
+void readElement(const tinygltf::Accessor& a, const unsigned char* base, size_t stride, size_t i, double* out) {
+  const int comp = tinygltf::GetNumComponentsInType(a.type);
+  const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
+  for (int c = 0; c < comp && c < 4; ++c)
+    out[c] = readComponent(base + i * stride + size_t(c * csize), a.componentType, a.normalized);
+}
+
+Eigen::Matrix4d nodeMatrix(const tinygltf::Node& n) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  if (n.matrix.size() == 16) {
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) M(r, c) = n.matrix[size_t(c * 4 + r)];
+    return M;
+  }
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity(), R = Eigen::Matrix4d::Identity(), S = Eigen::Matrix4d::Identity();
+  if (n.translation.size() == 3) T.block<3, 1>(0, 3) = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
+  if (n.rotation.size() == 4) {
+    Eigen::Quaterniond q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+    R.block<3, 3>(0, 0) = q.normalized().toRotationMatrix();
+  }
+  if (n.scale.size() == 3) S.diagonal().head<3>() = Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]);
+  return T * R * S;
+}
+
+void readGltf(const std::string& path, const std::string& ext, SourceMesh& out) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keepEncodedImage, nullptr);
+  std::string err, warn;
+  bool ok = ext == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) {
+    std::string msg = err.empty() ? "cannot parse glTF file" : err;
+    msg.erase(std::remove(msg.begin(), msg.end(), '\n'), msg.end());
+    throw InputError(fileMessage(path, "invalid glTF: " + msg));
+  }
+  for (const auto& e : model.extensionsRequired)
+    if (e == "KHR_draco_mesh_compression" || e == "EXT_meshopt_compression")
+      throw InputError(fileMessage(path, "compressed glTF (" + e + ") is not supported"));
+
+  bool any_uv = false, any_color = false;
+  int texture_image = -1;
+  struct Prim { int mesh, prim; Eigen::Matrix4d M; };
+  std::vector<Prim> prims;
+  std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node, const Eigen::Matrix4d& parent, int depth) {
+    if (node < 0 || node >= int(model.nodes.size()) || depth > 64) return;
+    const auto& n = model.nodes[node];
+    Eigen::Matrix4d M = parent * nodeMatrix(n);
+    if (n.mesh >= 0 && n.mesh < int(model.meshes.size()))
+      for (int p = 0; p < int(model.meshes[n.mesh].primitives.size()); ++p) prims.push_back({n.mesh, p, M});
+    for (int c : n.children) visit(c, M, depth + 1);
+  };
+  if (!model.scenes.empty()) {
+    int s = model.defaultScene >= 0 && model.defaultScene < int(model.scenes.size()) ? model.defaultScene : 0;
+    for (int root : model.scenes[s].nodes) visit(root, Eigen::Matrix4d::Identity(), 0);
+  } else {
+    for (int m = 0; m < int(model.meshes.size()); ++m)
+      for (int p = 0; p < int(model.meshes[m].primitives.size()); ++p) prims.push_back({m, p, Eigen::Matrix4d::Identity()});
+  }
+
+  struct Block { size_t first_vertex, first_tri, vcount; bool uv, color; };
+  for (const Prim& pr : prims) {
+    const auto& prim = model.meshes[pr.mesh].primitives[pr.prim];
+    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        prim.mode != TINYGLTF_MODE_TRIANGLE_FAN && prim.mode != -1)
+      continue;  // points and lines carry no surface
+    auto pos_it = prim.attributes.find("POSITION");
+    if (pos_it == prim.attributes.end()) continue;
+    const auto& pa = model.accessors.at(size_t(pos_it->second));
+    size_t pstride;
+    const unsigned char* pdata = accessorData(model, pa, pstride, path);
+    const size_t base = out.positions.size();
+    for (size_t i = 0; i < pa.count; ++i) {
+      double xyz[4] = {0, 0, 0, 1};
+      readElement(pa, pdata, pstride, i, xyz);
+      Eigen::Vector4d p = pr.M * Eigen::Vector4d(xyz[0], xyz[1], xyz[2], 1.0);
+      out.positions.emplace_back(p.x(), p.y(), p.z());
+    }
+    std::vector<Eigen::Vector2f> uv;
+    if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
+      const auto& a = model.accessors.at(size_t(it->second));
+      size_t st;
+      const unsigned char* d = accessorData(model, a, st, path);
+      if (a.count != pa.count) throw InputError(fileMessage(path, "TEXCOORD_0 and POSITION counts differ"));
+      uv.resize(a.count);
+      for (size_t i = 0; i < a.count; ++i) {
+        double t[4] = {0, 0, 0, 0};
+        readElement(a, d, st, i, t);
+        uv[i] = Eigen::Vector2f(float(t[0]), float(t[1]));
+      }
+      any_uv = true;
+    }
+    if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
+      const auto& a = model.accessors.at(size_t(it->second));
+      size_t st;
+      const unsigned char* d = accessorData(model, a, st, path);
+      if (a.count != pa.count) throw InputError(fileMessage(path, "COLOR_0 and POSITION counts differ"));
+      if (out.vertex_colors.size() < base) out.vertex_colors.resize(base, Eigen::Vector4f(1, 1, 1, 1));
+      for (size_t i = 0; i < a.count; ++i) {
+        double c[4] = {1, 1, 1, 1};
+        readElement(a, d, st, i, c);
+        out.vertex_colors.emplace_back(float(c[0]), float(c[1]), float(c[2]), float(c[3]));
+      }
+      any_color = true;
+    }
+    std::vector<uint32_t> idx;
+    if (prim.indices >= 0) {
+      const auto& a = model.accessors.at(size_t(prim.indices));
+      size_t st;
+      const unsigned char* d = accessorData(model, a, st, path);
+      idx.resize(a.count);
+      for (size_t i = 0; i < a.count; ++i) {
+        double v[4] = {0};
+        readElement(a, d, st, i, v);
+        if (v[0] < 0 || v[0] >= double(pa.count))
+          throw InputError(fileMessage(path, "index " + std::to_string(long(v[0])) + " out of range (primitive has " +
+                                                 std::to_string(pa.count) + " vertices)"));
+        idx[i] = uint32_t(v[0]);
+      }
+    } else {
+      idx.resize(pa.count);
+      for (size_t i = 0; i < pa.count; ++i) idx[i] = uint32_t(i);
+    }
+    std::vector<std::array<uint32_t, 3>> tris;
+    if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+      for (size_t k = 2; k < idx.size(); ++k)
+        tris.push_back(k % 2 ? std::array<uint32_t, 3>{idx[k - 1], idx[k - 2], idx[k]}
+                             : std::array<uint32_t, 3>{idx[k - 2], idx[k - 1], idx[k]});
+    } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+      for (size_t k = 2; k < idx.size(); ++k) tris.push_back({idx[0], idx[k - 1], idx[k]});
+    } else {
+      for (size_t k = 0; k + 2 < idx.size(); k += 3) tris.push_back({idx[k], idx[k + 1], idx[k + 2]});
+    }
+    // A negative-determinant node transform mirrors the geometry: keep faces front-facing.
+    const bool mirrored = pr.M.block<3, 3>(0, 0).determinant() < 0;
+    for (auto t : tris) {
+      if (mirrored) std::swap(t[1], t[2]);
+      out.triangles.push_back({int(base + t[0]), int(base + t[1]), int(base + t[2])});
+      if (!uv.empty()) {
+        if (out.corner_uv.size() + 1 < out.triangles.size())
+          out.corner_uv.resize(out.triangles.size() - 1, {Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0)});
+        out.corner_uv.push_back({uv[t[0]], uv[t[1]], uv[t[2]]});
+      }
+    }
+    out.polygons_read += long(tris.size());
+    if (texture_image < 0 && prim.material >= 0 && prim.material < int(model.materials.size())) {
+      int tex = model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.index;
+      if (tex >= 0 && tex < int(model.textures.size())) texture_image = model.textures[tex].source;
+    }
+  }
+  if (any_uv) out.corner_uv.resize(out.triangles.size(), {Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0), Eigen::Vector2f(0, 0)});
+  if (any_color) out.vertex_colors.resize(out.positions.size(), Eigen::Vector4f(1, 1, 1, 1));
+  if (texture_image >= 0 && texture_image < int(model.images.size())) {
+    const auto& img = model.images[texture_image];
+    out.base_color.bytes = img.image;
+    out.base_color.mime = img.mimeType;
+    if (!img.uri.empty() && img.uri.rfind("data:", 0) != 0)
+      out.base_color.path = (fs::path(path).parent_path() / img.uri).lexically_normal().string();
+  }
+}
+
+}  // namespace
+
+SourceMesh readMesh(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fileMessage(path, "no such file"));
+  if (fs::is_directory(path, ec)) throw InputError(fileMessage(path, "is a directory, not a mesh file"));
+  const std::string ext = fileExtension(path);
+  static const char* known[] = {"obj", "ply", "off", "stl", "gltf", "glb"};
+  if (std::find(std::begin(known), std::end(known), ext) == std::end(known))
+    throw InputError(fileMessage(path, "unknown mesh format '." + ext + "' (expected .obj .ply .off .stl .gltf .glb)"));
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw InputError(fileMessage(path, "cannot open file for reading"));
+  }
+  if (fs::file_size(path, ec) == 0) throw InputError(fileMessage(path, "empty file (0 bytes)"));
+
+  SourceMesh out;
+  out.path = path;
+  out.format = ext;
+  if (ext == "gltf" || ext == "glb") readGltf(path, ext, out);
+  else readWithOpenMesh(path, ext, out);
+
+  if (out.positions.empty()) throw InputError(fileMessage(path, "mesh has no vertices"));
+  for (size_t i = 0; i < out.positions.size(); ++i)
+    if (!out.positions[i].allFinite()) {
+      std::ostringstream ss;
+      ss << "vertex " << i << " has a NaN or infinite coordinate";
+      throw InputError(fileMessage(path, ss.str()));
+    }
+  if (out.triangles.empty()) throw InputError(fileMessage(path, "mesh has no faces"));
+  return out;
+}
+
+}  // namespace slitmap
