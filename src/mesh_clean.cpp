@@ -239,20 +239,62 @@ CleanMesh cleanMesh(const SourceMesh& src, const CleanOptions& opt) {
     mate.swap(m2);
   }
 
-  // 5. Split non-manifold vertices: corners (3f+k at F[f][k]) joined across paired edges.
-  UnionFind fan{size_t(3 * nf)};
-  for (int h = 0; h < 3 * nf; ++h) {
-    const int m = mate[h];
-    if (m < h) continue;
-    const int f = h / 3, k = h % 3, g = m / 3, l = m % 3;
-    // h: F[f][k] -> F[f][k+1]; m: F[g][l] -> F[g][l+1] with F[g][l] == F[f][k+1].
-    fan.unite(3 * f + k, 3 * g + (l + 1) % 3);
-    fan.unite(3 * f + (k + 1) % 3, 3 * g + l);
-  }
+  // 5. Split non-manifold vertices: corners (3f+k at F[f][k]) joined across paired edges
+  //    form the fans; each fan becomes its own vertex. Where fans joined through different
+  //    pairs at one edge (an edge of 4+ faces whose sheets touch around a vertex), an edge of
+  //    the result would still carry more than two faces: cut the extra pairs and repeat.
   const int nv_in = int(P.size());
   std::vector<std::array<int, 3>> G(F.size());  // corner -> fan id (its union-find root)
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) G[size_t(f)][size_t(k)] = fan.find(3 * f + k);
+  UnionFind fan{size_t(3 * nf)};
+  for (int pass = 0;; ++pass) {
+    fan = UnionFind{size_t(3 * nf)};
+    for (int h = 0; h < 3 * nf; ++h) {
+      const int m = mate[size_t(h)];
+      if (m < h) continue;
+      const int f = h / 3, k = h % 3, g = m / 3, l = m % 3;
+      // h: F[f][k] -> F[f][k+1]; m: F[g][l] -> F[g][l+1] with F[g][l] == F[f][k+1].
+      fan.unite(3 * f + k, 3 * g + (l + 1) % 3);
+      fan.unite(3 * f + (k + 1) % 3, 3 * g + l);
+    }
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) G[size_t(f)][size_t(k)] = fan.find(3 * f + k);
+    std::vector<std::pair<unsigned long long, int>> edges(static_cast<size_t>(3 * nf));
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const unsigned a = unsigned(G[size_t(f)][size_t(k)]), b = unsigned(G[size_t(f)][size_t((k + 1) % 3)]);
+        edges[size_t(3 * f + k)] = {(static_cast<unsigned long long>(std::min(a, b)) << 32) | std::max(a, b), 3 * f + k};
+      }
+    std::sort(edges.begin(), edges.end());
+    bool changed = false;
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+      if (j - i > 2 || (j - i == 2 && mate[size_t(edges[i].second)] != edges[i + 1].second)) {
+        // Keep the first pair of this edge, detach the others.
+        int kept = -1;
+        for (size_t k = i; k < j; ++k) {
+          const int h = edges[k].second, m = mate[size_t(h)];
+          if (m < 0) continue;
+          if (kept < 0 && m != kept) { kept = h; continue; }
+          if (m == kept) continue;
+          mate[size_t(h)] = -1;
+          mate[size_t(m)] = -1;
+          ++R.detached_faces;
+          changed = true;
+        }
+        if (!changed && j - i > 2) {
+          // Unpaired faces that share this edge through merged fans: separate them all.
+          for (size_t k = i; k < j; ++k) {
+            const int h = edges[k].second, m = mate[size_t(h)];
+            if (m >= 0) { mate[size_t(h)] = -1; mate[size_t(m)] = -1; changed = true; }
+          }
+        }
+      }
+      i = j;
+    }
+    if (!changed) break;
+    if (pass > 64) throw InternalError(fileMessage(src.path, "could not separate non-manifold edges"));
+  }
   // Count vertices split once (a vertex with 3 fans counts once).
   {
     std::vector<int> fans(size_t(nv_in), 0);

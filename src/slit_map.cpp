@@ -149,11 +149,14 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
     VertexHandle start = k == opt.inner ? S.cut.front() : k == opt.outer ? S.cut.back() : q.front();
     std::rotate(q.begin(), std::find(q.begin(), q.end(), start), q.end());
     double m_prev = 0;  // value at the midpoint of the edge entering q_j
+    std::vector<double> g(q.size());
     for (size_t j = 0; j < q.size(); ++j) {
       const double f = F[size_t(q[j].idx())];
-      d[size_t(q[j].idx())] = m_prev + 0.5 * f;
+      g[j] = m_prev + 0.5 * f;
       m_prev += f;
     }
+    const size_t L = g.size();
+    for (size_t j = 0; j < L; ++j) d[size_t(q[j].idx())] = g[j];
     const double f0 = F[size_t(q[0].idx())];
     if (k == opt.outer) {
       for (auto v : q) d[size_t(v.idx())] -= 0.5 * f0;  // v = 0 at the outer cut vertex

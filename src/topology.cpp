@@ -161,6 +161,9 @@ void cutAlongCycle(TriMesh& M, const std::vector<VertexHandle>& cycle) {
   M = fromSoup(soup);
 }
 
+// Edges considered by the Delaunay repair: those touching a boundary vertex.
+bool round_filter(const TriMesh& M, VertexHandle a, VertexHandle b, int) { return M.is_boundary(a) || M.is_boundary(b); }
+
 bool puncturable(const TriMesh& M, VertexHandle v) {
   if (M.is_boundary(v)) return false;
   for (auto w : M.vv_range(v))
@@ -175,24 +178,40 @@ Eigen::Vector3d punctureVertex(TriMesh& M, VertexHandle v) {
   return p;
 }
 
-// Splits, in rounds, every interior edge whose endpoints lie on the same boundary loop.
+// Splits every interior edge whose endpoints lie on the same boundary loop.
 long splitSameLoopEdges(TriMesh& M) {
+  std::vector<int> loop_id(M.n_vertices(), -1);
+  auto loops = boundaryLoops(M);
+  for (size_t l = 0; l < loops.size(); ++l)
+    for (auto v : loops[l].vertices) loop_id[size_t(v.idx())] = int(l);
+  std::vector<std::pair<int, int>> todo;
+  for (auto e : M.edges()) {
+    if (M.is_boundary(e)) continue;
+    auto h = M.halfedge_handle(e, 0);
+    const int a = M.from_vertex_handle(h).idx(), b = M.to_vertex_handle(h).idx();
+    if (loop_id[size_t(a)] >= 0 && loop_id[size_t(a)] == loop_id[size_t(b)]) todo.emplace_back(a, b);
+  }
+  return splitEdges(M, todo);
+}
+
+}  // namespace
+
+long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges) {
   long total = 0;
-  for (int round = 0; round < 32; ++round) {
-    std::vector<int> loop_id(M.n_vertices(), -1);
-    auto loops = boundaryLoops(M);
-    for (size_t l = 0; l < loops.size(); ++l)
-      for (auto v : loops[l].vertices) loop_id[size_t(v.idx())] = int(l);
+  for (int round = 0; !edges.empty() && round < 64; ++round) {
     std::vector<char> face_used(M.n_faces(), 0);
     std::vector<HalfedgeHandle> todo;
-    for (auto e : M.edges()) {
-      if (M.is_boundary(e)) continue;
-      auto h = M.halfedge_handle(e, 0);
-      const int la = loop_id[size_t(M.from_vertex_handle(h).idx())], lb = loop_id[size_t(M.to_vertex_handle(h).idx())];
-      if (la < 0 || la != lb) continue;
-      const int f0 = M.face_handle(h).idx(), f1 = M.face_handle(M.opposite_halfedge_handle(h)).idx();
-      if (face_used[size_t(f0)] || face_used[size_t(f1)]) continue;
-      face_used[size_t(f0)] = face_used[size_t(f1)] = 1;
+    std::vector<std::pair<int, int>> later;
+    for (const auto& [a, b] : edges) {
+      auto h = M.find_halfedge(VertexHandle(a), VertexHandle(b));
+      if (!h.is_valid()) continue;  // already split
+      const FaceHandle f0 = M.face_handle(h), f1 = M.face_handle(M.opposite_halfedge_handle(h));
+      if ((f0.is_valid() && face_used[size_t(f0.idx())]) || (f1.is_valid() && face_used[size_t(f1.idx())])) {
+        later.emplace_back(a, b);
+        continue;
+      }
+      if (f0.is_valid()) face_used[size_t(f0.idx())] = 1;
+      if (f1.is_valid()) face_used[size_t(f1.idx())] = 1;
       todo.push_back(h);
     }
     if (todo.empty()) break;
@@ -203,34 +222,31 @@ long splitSameLoopEdges(TriMesh& M) {
       soup.points.push_back(0.5 * (soup.points[size_t(a)] + soup.points[size_t(b)]));
       if (!soup.colors.empty()) soup.colors.push_back(0.5f * (soup.colors[size_t(a)] + soup.colors[size_t(b)]));
       for (auto hh : {h, M.opposite_halfedge_handle(h)}) {
+        if (M.is_boundary(hh)) continue;
         const int f = M.face_handle(hh).idx();
-        // In face f the edge runs corner i -> corner j (i = from, j = to of hh); k is the apex.
-        const int j = cornerIndex(M, hh), i = (j + 2) % 3, k = (j + 1) % 3;
-        std::array<int, 3> t = soup.faces[size_t(f)];
-        std::array<int, 3> t1 = t, t2 = t;
+        // In face f the edge runs corner i -> corner j (i = from, j = to of hh).
+        const int j = cornerIndex(M, hh), i = (j + 2) % 3;
+        std::array<int, 3> t1 = soup.faces[size_t(f)], t2 = t1;
         t1[size_t(j)] = m;  // (from, m, apex)
         t2[size_t(i)] = m;  // (m, to, apex)
         soup.faces[size_t(f)] = t1;
         soup.faces.push_back(t2);
         if (!soup.corner_uv.empty()) {
-          auto uv = soup.corner_uv[size_t(f)];
-          const Eigen::Vector2f mid = 0.5f * (uv[size_t(i)] + uv[size_t(j)]);
-          auto u1 = uv, u2 = uv;
+          auto u1 = soup.corner_uv[size_t(f)], u2 = u1;
+          const Eigen::Vector2f mid = 0.5f * (u1[size_t(i)] + u1[size_t(j)]);
           u1[size_t(j)] = mid;
           u2[size_t(i)] = mid;
           soup.corner_uv[size_t(f)] = u1;
           soup.corner_uv.push_back(u2);
         }
-        (void)k;
       }
     }
     M = fromSoup(soup);
     total += long(todo.size());
+    edges.swap(later);
   }
   return total;
 }
-
-}  // namespace
 
 std::vector<BoundaryLoop> boundaryLoops(const TriMesh& M) {
   std::vector<BoundaryLoop> loops;
@@ -428,6 +444,39 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     mod.count = R.edges_split;
     mod.detail = "split " + std::to_string(R.edges_split) +
                  " interior edges whose endpoints lie on one boundary loop (ears, bridges, chords)";
+    R.modifications.push_back(mod);
+  }
+  // 4. Non-Delaunay edges (cot alpha + cot beta < 0) break the discrete maximum principle:
+  //    at a boundary they make the flux of u negative at a vertex, and the boundary image
+  //    folds back. Split such edges at their midpoints (splitting halves the large opposite
+  //    angles) for a few rounds.
+  long delaunay_splits = 0;
+  for (int round = 0; round < 6; ++round) {
+    std::vector<std::pair<int, int>> bad;
+    for (auto e : M.edges()) {
+      if (M.is_boundary(e)) continue;
+      auto h0 = M.halfedge_handle(e, 0), h1 = M.halfedge_handle(e, 1);
+      const auto a = M.from_vertex_handle(h0), b = M.to_vertex_handle(h0);
+      if (!round_filter(M, a, b, round)) continue;
+      double w = 0;
+      for (auto h : {h0, h1}) {
+        const auto& p = M.point(M.from_vertex_handle(h));
+        const auto& q = M.point(M.to_vertex_handle(h));
+        const auto& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
+        const double cr = ((p - c) % (q - c)).norm();
+        if (cr > 0) w += ((p - c) | (q - c)) / cr;
+      }
+      if (w < 0) bad.emplace_back(a.idx(), b.idx());
+    }
+    if (bad.empty()) break;
+    delaunay_splits += splitEdges(M, bad);
+  }
+  if (delaunay_splits > 0) {
+    Modification mod;
+    mod.kind = "delaunay_split";
+    mod.count = delaunay_splits;
+    mod.detail = "split " + std::to_string(delaunay_splits) +
+                 " non-Delaunay edges near the boundary (negative cotan weight) so the boundary image stays monotone";
     R.modifications.push_back(mod);
   }
   R.loops = boundaryLoops(M);

@@ -53,6 +53,11 @@ struct TopologyResult {
 // Edits mesh in place as described above. Throws InputError if it cannot.
 TopologyResult prepareTopology(TriMesh& mesh, const TopologyOptions& options, const std::string& file);
 
+// Splits the given edges (vertex index pairs) at their midpoints, in rounds so that no face
+// is split twice at once; corner UVs and colours are interpolated. Vertex indices of the
+// mesh are kept (new vertices are appended). Returns the number of edges split.
+long splitEdges(TriMesh& mesh, std::vector<std::pair<int, int>> edges);
+
 // Faces on the right of a directed edge path through the mesh (path[i] -> path[i+1]), as
 // seen at each path vertex: the faces swept counter-clockwise from the incoming edge (or,
 // at an end on the boundary, from the boundary) up to the outgoing edge. For a closed path
