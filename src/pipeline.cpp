@@ -45,68 +45,12 @@ std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau,
   return uv;
 }
 
-std::vector<BoundaryLoop> relabelLoops(const std::vector<BoundaryLoop>& before, std::vector<BoundaryLoop> after) {
-  // Old vertices keep their indices through splits: match every old loop by its first vertex.
-  std::vector<BoundaryLoop> out;
-  for (const auto& old : before) {
-    for (auto& L : after)
-      if (std::find(L.vertices.begin(), L.vertices.end(), old.vertices.front()) != L.vertices.end()) {
-        std::rotate(L.vertices.begin(), std::find(L.vertices.begin(), L.vertices.end(), old.vertices.front()), L.vertices.end());
-        out.push_back(L);
-        break;
-      }
-  }
-  if (out.size() != after.size()) throw InternalError("boundary loops changed during refinement");
-  return out;
-}
-
 MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   MapResult R;
   R.domain = req.domain;
   R.surface = prepareSurface(req.input, req.clean, req.topology, progress);
-  TriMesh& M = R.surface.clean.mesh;
-  // Fold repair: where the discrete map flips triangles (obtuse triangles at a boundary,
-  // the angle doubling at slit ends), split the longest edge of every face within one
-  // vertex ring of a flip and solve again. Geometry is unchanged (midpoint splits).
-  long split_total = 0;
-  int rounds = 0;
-  for (;; ++rounds) {
-    R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
-    if (rounds >= req.max_fold_rounds) break;
-    progress.begin("fold_check");
-    const auto flipped = flippedFaces(M, parallelCoordinates(M, R.map));
-    if (flipped.empty()) break;
-    std::vector<char> mark(M.n_faces(), 0);
-    for (auto f : flipped)
-      for (auto v : M.fv_range(f))
-        for (auto g : M.vf_range(v)) mark[size_t(g.idx())] = 1;
-    std::vector<std::pair<int, int>> edges;
-    for (auto f : M.faces()) {
-      if (!mark[size_t(f.idx())]) continue;
-      HalfedgeHandle best;
-      double len = -1;
-      for (auto h : M.fh_range(f)) {
-        const double l = M.calc_edge_sqr_length(h);
-        if (l > len) { len = l; best = h; }
-      }
-      const int a = M.from_vertex_handle(best).idx(), b = M.to_vertex_handle(best).idx();
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    progress.begin("fold_refine");
-    split_total += splitEdges(M, edges);
-    R.surface.topology.loops = relabelLoops(R.surface.topology.loops, boundaryLoops(M));
-  }
-  if (split_total > 0) {
-    Modification mod;
-    mod.kind = "fold_refinement";
-    mod.count = split_total;
-    mod.detail = "split " + std::to_string(split_total) + " edges around folded triangles in " + std::to_string(rounds) +
-                 " refinement rounds";
-    R.surface.topology.modifications.push_back(mod);
-  }
-  R.fold_rounds = rounds;
+  const TriMesh& M = R.surface.clean.mesh;
+  R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
   progress.begin("quality");
   R.tau = parallelCoordinates(M, R.map);
   R.uv = domainToUV(R.tau, R.map.log_rho, req.domain);

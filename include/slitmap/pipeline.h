@@ -40,11 +40,7 @@ struct MapResult {
   double straightness = 0;           // max |u - level| on the loops / |log rho|
   double cauchy_riemann = 0;
   Domain domain = Domain::Parallel;
-  int fold_rounds = 0;               // refinement rounds that ran
 };
-
-// The loops of `after` in the order of `before` (matched by a shared vertex).
-std::vector<BoundaryLoop> relabelLoops(const std::vector<BoundaryLoop>& before, std::vector<BoundaryLoop> after);
 
 PreparedSurface prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
                                Progress& progress);
