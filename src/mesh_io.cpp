@@ -6,6 +6,7 @@
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
@@ -78,7 +79,8 @@ class SoupImporter : public BaseImporter {
   }
   OMFH add_face(OMHH) override { return OMFH(); }
   void add_face_texcoords(OMFH fh, OMVH, const std::vector<OpenMesh::Vec2f>& uv) override {
-    if (!fh.is_valid() || fh.idx() >= int(polygons.size())) return;
+    // The OBJ reader also reports (empty) 3D texcoords after the 2D ones: ignore empty lists.
+    if (uv.empty() || !fh.is_valid() || fh.idx() >= int(polygons.size())) return;
     auto& dst = polygon_uv[fh.idx()];
     dst.clear();
     for (const auto& t : uv) dst.emplace_back(t[0], t[1]);
@@ -127,12 +129,22 @@ class SoupImporter : public BaseImporter {
   void set_color(OMFH, const OpenMesh::Vec4f&) override {}
   void set_status(OMFH, const OpenMesh::Attributes::StatusInfo&) override {}
   void add_texture_information(int id, std::string name) override { textures[id] = name; }
+  // Some readers ask the kernel which attributes the target supports; answer with an empty
+  // kernel that has texture coordinates and colours (no data is written to it).
+  OpenMesh::BaseKernel* kernel() override { return &capabilities_; }
   bool is_triangle_mesh() const override { return false; }
   size_t n_vertices() const override { return points.size(); }
   size_t n_faces() const override { return polygons.size(); }
   size_t n_edges() const override { return 0; }
 
  private:
+  struct Capabilities : OpenMesh::PolyMesh_ArrayKernelT<> {
+    Capabilities() {
+      request_vertex_texcoords2D();
+      request_halfedge_texcoords2D();
+      request_vertex_colors();
+    }
+  } capabilities_;
   bool valid(OMVH vh) const { return vh.is_valid() && vh.idx() < int(points.size()); }
   void setColor(OMVH vh, const Eigen::Vector4f& c) {
     if (!valid(vh)) return;
@@ -319,10 +331,55 @@ bool plyHasElement(const std::string& path, const std::string& name) {
   return false;
 }
 
+// OpenMesh's text readers parse with operator>>, which stops at "nan" or "inf" and leaves
+// the coordinate at garbage: find such tokens first. Returns the 1-based line, or 0.
+long findNonFiniteToken(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  long no = 0;
+  bool data = ext != "ply";  // PLY: only after end_header (and only for ASCII PLY)
+  if (ext == "ply") {
+    std::string first;
+    std::getline(in, first);
+    std::string fmt;
+    while (std::getline(in, line)) {
+      ++no;
+      if (line.rfind("format", 0) == 0 && line.find("ascii") == std::string::npos) return 0;
+      if (line.rfind("end_header", 0) == 0) { data = true; break; }
+    }
+    ++no;
+  }
+  if (ext == "stl") {
+    char head[6] = {0};
+    in.read(head, 5);
+    if (std::string(head, 5) != "solid") return 0;  // binary STL: caught by the finite check
+    in.seekg(0);
+  }
+  while (std::getline(in, line)) {
+    ++no;
+    if (!data) continue;
+    std::istringstream ss(line);
+    std::string tok;
+    ss >> tok;
+    if (ext == "obj" && tok != "v" && tok != "vt" && tok != "vn") continue;
+    if (ext == "stl" && tok != "vertex") continue;
+    do {
+      std::string t;
+      for (char c : tok) t += char(std::tolower(static_cast<unsigned char>(c)));
+      if (!t.empty() && (t[0] == '-' || t[0] == '+')) t = t.substr(1);
+      if (t.rfind("nan", 0) == 0 || t.rfind("inf", 0) == 0) return no;
+    } while (ss >> tok);
+  }
+  return 0;
+}
+
 void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out) {
   if (ext == "ply") checkPlyComplete(path);
+  if (const long line = findNonFiniteToken(path, ext))
+    throw InputError(fileMessage(path, "line " + std::to_string(line) + " has a NaN or infinite coordinate"));
   SoupImporter soup;
-  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceTexCoord;
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceTexCoord |
+                               OpenMesh::IO::Options::VertexTexCoord;
   // OpenMesh prints warnings for skipped elements; keep stderr for slitmap's own lines.
   std::streambuf* old = std::cerr.rdbuf();
   std::ostringstream sink;

@@ -32,6 +32,47 @@
 
 namespace slitmap {
 
+namespace {
+
+// A slit's two sides are told apart by u: the face on the left of boundary edge
+// (q_j, q_j+1) has its third vertex below the slit level (u < level, the side where v must
+// increase along the loop) or above it (v must decrease). The cumulative-flux data may
+// disagree with that near the slit's ends, where the flux changes sign, and the edge's face
+// would fold. When the sides form exactly two runs (the two sides of a segment), each
+// disagreeing increment is replaced by a small one of the right sign and both runs are
+// rescaled to a common total, so the slit closes; edges that agree keep their ratios.
+void alignSlitWithSides(const TriMesh& M, const std::vector<double>& u, double level, const std::vector<VertexHandle>& q,
+                        std::vector<double>& g) {
+  const size_t L = q.size();
+  std::vector<int> side(L);
+  std::vector<double> delta(L);
+  bool disagree = false;
+  double mean_abs = 0;
+  for (size_t j = 0; j < L; ++j) {
+    auto h = M.find_halfedge(q[j], q[(j + 1) % L]);
+    const double apex = u[size_t(M.to_vertex_handle(M.next_halfedge_handle(h)).idx())];
+    side[j] = apex < level ? 1 : -1;
+    delta[j] = (j + 1 < L ? g[j + 1] : g[0]) - g[j];
+    mean_abs += std::abs(delta[j]) / double(L);
+    disagree |= side[j] * delta[j] <= 0;
+  }
+  if (!disagree) return;
+  int runs = 0;
+  for (size_t j = 0; j < L; ++j) runs += side[j] != side[(j + 1) % L] ? 1 : 0;
+  if (runs != 2) return;  // u itself is not two-sided here: nothing consistent to restore
+  const double eps = 0.05 * mean_abs;
+  double up = 0, down = 0;
+  for (size_t j = 0; j < L; ++j) {
+    if (side[j] * delta[j] < eps) delta[j] = side[j] * eps;
+    (side[j] > 0 ? up : down) += std::abs(delta[j]);
+  }
+  const double target = 0.5 * (up + down);
+  for (size_t j = 0; j < L; ++j) delta[j] *= target / (side[j] > 0 ? up : down);
+  for (size_t j = 1; j < L; ++j) g[j] = g[j - 1] + delta[j - 1];
+}
+
+}  // namespace
+
 double reduceAngle(double a) {
   const double two_pi = 2 * M_PI;
   double r = std::fmod(a, two_pi);
@@ -156,6 +197,7 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
       m_prev += f;
     }
     const size_t L = g.size();
+    if (S.role[size_t(k)] == LoopRole::Slit && L >= 3) alignSlitWithSides(M, S.u, S.level[size_t(k)], q, g);
     for (size_t j = 0; j < L; ++j) d[size_t(q[j].idx())] = g[j];
     const double f0 = F[size_t(q[0].idx())];
     if (k == opt.outer) {

@@ -1,2 +1,23 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
+
+set(SLITMAP_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes")
+
+function(slitmap_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE slitmap_core GTest::gtest_main TinyGLTF::TinyGLTF)
+  target_compile_options(${name} PRIVATE ${SLITMAP_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    SLITMAP_CORPUS_DIR="${SLITMAP_CORPUS_DIR}"
+    SLITMAP_CLI="$<TARGET_FILE:slitmap>")
+  add_dependencies(${name} slitmap)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+slitmap_test(test_mesh_io)
+slitmap_test(test_mesh_clean)
+slitmap_test(test_topology)
+slitmap_test(test_slit_map)
+slitmap_test(test_accuracy)
+slitmap_test(test_cli)
+slitmap_test(test_corpus)

@@ -1,0 +1,30 @@
+// Runs clean -> topology -> slit map on a generated mesh, in memory.
+#pragma once
+
+#include "slitmap/generate.h"
+#include "slitmap/map_quality.h"
+#include "slitmap/mesh_clean.h"
+#include "slitmap/slit_map.h"
+#include "slitmap/topology.h"
+
+namespace slitmap::test {
+
+struct Mapped {
+  TriMesh mesh;
+  TopologyResult topo;
+  SlitMap map;
+};
+
+inline Mapped mapMesh(const SourceMesh& s, int outer = 0, int inner = 1) {
+  Mapped m;
+  m.mesh = cleanMesh(s).mesh;
+  m.topo = prepareTopology(m.mesh, {}, "test");
+  Progress p(true);
+  SlitMapOptions o;
+  o.outer = outer;
+  o.inner = inner;
+  m.map = computeSlitMap(m.mesh, m.topo.loops, o, p, "test");
+  return m;
+}
+
+}  // namespace slitmap::test

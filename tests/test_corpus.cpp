@@ -1,0 +1,84 @@
+// The real scans of ../shared/meshes (MANIFEST.md): every one maps, with exact levels,
+// solver residuals and fluxes checked, and its quality printed. Fold counts are bounded by
+// the numbers measured when this test was written (README, "Limitations"): the target is
+// zero, and a regression above these bounds fails.
+#include <cmath>
+
+#include "slitmap/pipeline.h"
+#include "test_util.h"
+
+using namespace slitmap;
+
+namespace {
+
+struct CorpusCase {
+  const char* file;
+  long max_flipped;
+  double max_qc_p95;
+  const char* must_modify;  // a modification kind the pipeline must report, or ""
+};
+
+const CorpusCase kCases[] = {
+    {"stanford_bun_zipper.ply", 0, 1.3, "drop_unreferenced_vertices"},
+    {"laurana50k_vcolor.ply", 2, 1.3, "drop_unreferenced_vertices"},
+    {"beetle.off", 16, 1.4, "weld"},
+    {"ict_face_head_derived.obj", 0, 1.4, "triangulate"},
+    {"camelhead.off", 0, 1.4, "puncture"},
+    {"plane_holes.obj", 9, 1.6, ""},
+    {"meshlab_many_small_holes.ply", 6, 3.5, "split_nonmanifold_vertices"},
+    {"meshlab_rangemap_lato000.ply", 21, 1.4, "select_component"},
+    {"stanford_bun_zipper_res2.ply", 16, 1.6, "drop_duplicate_faces"},
+    {"ogre.obj", 0, 1.5, "select_component"},
+    {"nefertiti_textured.glb", 21, 2.5, "weld"},
+    {"leeperrysmith.glb", 2, 1.5, "puncture"},
+    {"ycb_banana/textured_simple_reoriented.obj", 0, 1.2, "puncture"},
+    {"ycb_scissors/textured_simple_reoriented.obj", 11, 1.6, "handle_cut"},
+    {"igea.ply", 0, 1.2, "puncture"},
+    {"fertility.off", 2, 2.3, "handle_cut"},
+};
+
+class Corpus : public ::testing::TestWithParam<CorpusCase> {};
+
+}  // namespace
+
+TEST_P(Corpus, MapsWithExactLevelsAndBoundedFolds) {
+  const CorpusCase& c = GetParam();
+  if (!test::haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  MapRequest req;
+  req.input = test::corpus(c.file);
+  Progress p(true);
+  MapResult r = runSlitMap(req, p);
+  const auto& Q = r.quality;
+  std::printf("%-44s V %7zu F %7zu loops %2zu log_rho %9.4f flipped %4ld degenerate %5ld qc mean %.4f p95 %.4f "
+              "angle %.4f CR %.4f residual %.1e\n",
+              c.file, r.surface.clean.mesh.n_vertices(), r.surface.clean.mesh.n_faces(), r.surface.topology.loops.size(),
+              r.map.log_rho, Q.flipped_triangles, Q.degenerate_triangles, Q.qc_distortion.mean, Q.qc_distortion.p95,
+              Q.angle_distortion_mean, r.cauchy_riemann, std::max(r.map.residual_u, r.map.residual_v));
+  EXPECT_LE(r.straightness, 1e-9);
+  EXPECT_LE(std::max(r.map.residual_u, r.map.residual_v), 1e-10);
+  EXPECT_LE(r.map.flux_error, 1e-8);
+  EXPECT_LT(r.map.log_rho, 0);
+  // 3n - 6 invariants for n >= 3 loops; the annulus (n = 2) has one, its modulus.
+  const size_t n = r.surface.topology.loops.size();
+  EXPECT_EQ(fingerprint(r.map).size(), n == 2 ? 1 : 3 * n - 6);
+  EXPECT_LE(Q.flipped_triangles, c.max_flipped);
+  EXPECT_LT(Q.qc_distortion.p95, c.max_qc_p95);
+  if (*c.must_modify) {
+    bool found = false;
+    const auto& R = r.surface.clean.report;
+    const std::string k = c.must_modify;
+    for (const auto& m : r.surface.topology.modifications) found |= m.kind == k;
+    found |= (k == "weld" && R.welded_vertices > 0) || (k == "drop_unreferenced_vertices" && R.unreferenced_vertices > 0) ||
+             (k == "triangulate" && R.polygons_triangulated > 0) || (k == "select_component" && R.components.size() > 1) ||
+             (k == "split_nonmanifold_vertices" && R.nonmanifold_vertices > 0) ||
+             (k == "drop_duplicate_faces" && R.duplicate_faces > 0);
+    EXPECT_TRUE(found) << "expected modification " << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scans, Corpus, ::testing::ValuesIn(kCases), [](const auto& info) {
+  std::string n = info.param.file;
+  for (auto& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
+});

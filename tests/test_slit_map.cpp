@@ -1,0 +1,152 @@
+// Properties of the slit map that hold exactly (to solver precision) on any mesh:
+// harmonicity, exact levels, fluxes, the 2 pi period of v on corners, orientation.
+#include <Eigen/Dense>
+#include <cmath>
+#include <map>
+
+#include "map_fixture.h"
+#include "slitmap/error.h"
+#include "test_util.h"
+
+using namespace slitmap;
+using slitmap::test::mapMesh;
+
+namespace {
+
+// Independent cotan Laplacian applied to f: sum over faces of cot-weighted differences.
+std::vector<double> laplacian(const TriMesh& M, const std::vector<double>& f) {
+  std::vector<double> out(M.n_vertices(), 0.0);
+  for (auto fh : M.faces()) {
+    std::vector<int> v;
+    for (auto vh : M.fv_range(fh)) v.push_back(vh.idx());
+    for (int k = 0; k < 3; ++k) {
+      const int a = v[size_t(k)], b = v[size_t((k + 1) % 3)], c = v[size_t((k + 2) % 3)];
+      const Eigen::Vector3d pa = toEigen(M.point(VertexHandle(a))), pb = toEigen(M.point(VertexHandle(b))),
+                            pc = toEigen(M.point(VertexHandle(c)));
+      const double cot = (pa - pc).dot(pb - pc) / (pa - pc).cross(pb - pc).norm();
+      out[size_t(a)] += 0.5 * cot * (f[size_t(a)] - f[size_t(b)]);
+      out[size_t(b)] += 0.5 * cot * (f[size_t(b)] - f[size_t(a)]);
+    }
+  }
+  return out;
+}
+
+test::Mapped threeHoles() { return mapMesh(makePlanarThreeHoles(0.05)); }
+
+}  // namespace
+
+TEST(SlitMap, UIsHarmonicWithExactLevelsAndFluxes) {
+  auto m = threeHoles();
+  const auto& S = m.map;
+  ASSERT_EQ(m.topo.loops.size(), 4u);
+  EXPECT_EQ(S.level[0], 0.0);
+  EXPECT_LT(S.log_rho, 0.0);
+  std::vector<int> loop_of(m.mesh.n_vertices(), -1);
+  for (size_t k = 0; k < m.topo.loops.size(); ++k)
+    for (auto v : m.topo.loops[k].vertices) {
+      loop_of[size_t(v.idx())] = int(k);
+      EXPECT_EQ(S.u[size_t(v.idx())], S.level[k]);  // exactly, not approximately
+    }
+  const auto Lu = laplacian(m.mesh, S.u);
+  double flux[4] = {0, 0, 0, 0}, interior_max = 0;
+  for (size_t i = 0; i < Lu.size(); ++i) {
+    if (loop_of[i] < 0) interior_max = std::max(interior_max, std::abs(Lu[i]));
+    else flux[loop_of[i]] += Lu[i];
+  }
+  EXPECT_LT(interior_max, 1e-10);
+  EXPECT_NEAR(flux[0], 2 * M_PI, 1e-9);
+  EXPECT_NEAR(flux[1], -2 * M_PI, 1e-9);
+  EXPECT_NEAR(flux[2], 0.0, 1e-9);
+  EXPECT_NEAR(flux[3], 0.0, 1e-9);
+  // Slit levels lie strictly between the inner and outer levels (maximum principle).
+  EXPECT_LT(S.level[2], 0.0);
+  EXPECT_GT(S.level[2], S.log_rho);
+  EXPECT_LT(S.residual_u, 1e-12);
+  EXPECT_LT(S.residual_v, 1e-12);
+}
+
+TEST(SlitMap, VHasPeriodTwoPiOnTheCutAndIsSingleValuedElsewhere) {
+  auto m = threeHoles();
+  const TriMesh& M = m.mesh;
+  std::vector<char> on_cut(M.n_vertices(), 0);
+  for (auto v : m.map.cut) on_cut[size_t(v.idx())] = 1;
+  for (auto v : M.vertices()) {
+    std::vector<double> vals;
+    for (auto h : M.vih_range(v))
+      if (!M.is_boundary(h)) vals.push_back(m.map.v[size_t(h.idx())]);
+    const double lo = *std::min_element(vals.begin(), vals.end()), hi = *std::max_element(vals.begin(), vals.end());
+    if (on_cut[size_t(v.idx())]) EXPECT_NEAR(hi - lo, 2 * M_PI, 1e-12);
+    else EXPECT_EQ(hi, lo);
+  }
+  // Going once around gamma_0 with the surface on the left, v increases by exactly 2 pi.
+  const auto& outer = m.topo.loops[0].vertices;
+  double total = 0;
+  for (size_t i = 0; i < outer.size(); ++i) {
+    auto h = M.find_halfedge(outer[i], outer[(i + 1) % outer.size()]);
+    ASSERT_TRUE(h.is_valid());
+    ASSERT_FALSE(M.is_boundary(h));  // the face is on the left of this direction
+    const double dv = m.map.v[size_t(h.idx())] - m.map.v[size_t(M.prev_halfedge_handle(h).idx())];
+    EXPECT_GT(dv, 0);
+    total += dv;
+  }
+  EXPECT_NEAR(total, 2 * M_PI, 1e-9);
+}
+
+TEST(SlitMap, MapIsOrientationPreservingAndNearlyConformal) {
+  auto m = threeHoles();
+  const auto tau = parallelCoordinates(m.mesh, m.map);
+  const MapQuality q = measureMapQuality(m.mesh, tau);
+  EXPECT_EQ(q.flipped_triangles, 0);
+  EXPECT_EQ(q.degenerate_triangles, 0);
+  EXPECT_LT(q.qc_distortion.mean, 1.10);
+  EXPECT_LT(q.qc_distortion.p95, 1.20);
+  EXPECT_LT(cauchyRiemannResidual(m.mesh, tau), 0.12);
+  const MapQuality qc = measureMapQuality(m.mesh, circularCoordinates(m.mesh, m.map));
+  EXPECT_EQ(qc.flipped_triangles, 0);
+  // Mirroring the mesh reverses its orientation; the map then still preserves it.
+  SourceMesh mirrored = makePlanarThreeHoles(0.05);
+  for (auto& t : mirrored.triangles) std::swap(t[1], t[2]);
+  for (auto& p : mirrored.positions) p.z() = -p.z();
+  auto mm = mapMesh(mirrored);
+  EXPECT_EQ(measureMapQuality(mm.mesh, parallelCoordinates(mm.mesh, mm.map)).flipped_triangles, 0);
+  EXPECT_NEAR(mm.map.log_rho, m.map.log_rho, 1e-9);
+}
+
+TEST(SlitMap, SlitsAreHorizontalSegmentsInsideTheRectangle) {
+  auto m = threeHoles();
+  const auto& S = m.map;
+  for (size_t k = 2; k < S.role.size(); ++k) {
+    EXPECT_EQ(S.role[k], LoopRole::Slit);
+    const double len = S.v_max[k] - S.v_min[k];
+    EXPECT_GT(len, 0.05);
+    EXPECT_LT(len, 2 * M_PI);
+  }
+  const auto fp = fingerprint(S);
+  EXPECT_EQ(fp.size(), 3u * 4 - 6);
+}
+
+TEST(SlitMap, FingerprintIsInvariantUnderRigidMotionAndScaling) {
+  SourceMesh a = makePlanarThreeHoles(0.06);
+  SourceMesh b = a;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (auto& p : b.positions) p = 3.5 * (R * p) + Eigen::Vector3d(1, -2, 4);
+  const auto fa = fingerprint(mapMesh(a).map), fb = fingerprint(mapMesh(b).map);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (size_t i = 0; i < fa.size(); ++i) EXPECT_NEAR(fa[i], fb[i], 1e-9) << i;
+}
+
+TEST(SlitMap, OuterAndInnerChoiceIsValidated) {
+  auto m = threeHoles();
+  Progress p(true);
+  SlitMapOptions o;
+  o.outer = 1;
+  o.inner = 1;
+  EXPECT_THROW(computeSlitMap(m.mesh, m.topo.loops, o, p, "x"), InputError);
+  o.inner = 9;
+  EXPECT_THROW(computeSlitMap(m.mesh, m.topo.loops, o, p, "x"), InputError);
+  o.outer = 2;
+  o.inner = 3;
+  SlitMap s = computeSlitMap(m.mesh, m.topo.loops, o, p, "x");
+  EXPECT_EQ(s.role[0], LoopRole::Slit);
+  EXPECT_EQ(s.level[2], 0.0);
+}
