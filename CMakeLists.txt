@@ -103,6 +103,10 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_bench PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
+add_executable(slitmap_samples tools/make_samples.cpp)
+target_link_libraries(slitmap_samples PRIVATE slitmap_core OpenImageIO::OpenImageIO)
+target_compile_options(slitmap_samples PRIVATE ${SLITMAP_WARNINGS})
+
 if(SLITMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -21,3 +21,8 @@ slitmap_test(test_slit_map)
 slitmap_test(test_accuracy)
 slitmap_test(test_cli)
 slitmap_test(test_corpus)
+
+# samples/ is reproducible: regenerating it gives the committed bytes.
+add_test(NAME Samples.RegenerateIdentical
+  COMMAND sh -c "rm -rf samples_check && $<TARGET_FILE:slitmap_samples> samples_check >/dev/null && diff -r samples_check ${CMAKE_SOURCE_DIR}/samples && echo samples identical"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
