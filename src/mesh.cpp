@@ -33,8 +33,9 @@ FaceSoup toSoup(const TriMesh& M) {
   return s;
 }
 
-TriMesh fromSoup(const FaceSoup& s) {
-  TriMesh M;
+void buildFromSoup(const FaceSoup& s, TriMesh& M) {
+  M.clear();
+  M.garbage_collection();
   const bool uv = !s.corner_uv.empty();
   const bool col = !s.colors.empty();
   if (uv) M.request_halfedge_texcoords2D();
@@ -60,7 +61,6 @@ TriMesh fromSoup(const FaceSoup& s) {
       }
     }
   }
-  return M;
 }
 
 }  // namespace slitmap

@@ -91,6 +91,12 @@ double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
 
 CleanMesh cleanMesh(const SourceMesh& src, const CleanOptions& opt) {
   CleanMesh out;
+  cleanMesh(src, opt, out);
+  return out;
+}
+
+void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
+  out.report = CleanReport();
   CleanReport& R = out.report;
   out.source_path = src.path;
   out.texture = src.base_color;
@@ -258,6 +264,18 @@ CleanMesh cleanMesh(const SourceMesh& src, const CleanOptions& opt) {
     }
     for (int f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) G[size_t(f)][size_t(k)] = fan.find(3 * f + k);
+    // With no edge of 3+ faces and one fan per vertex, the result is manifold as it is.
+    if (R.nonmanifold_edges == 0) {
+      std::vector<int> first_fan(size_t(nv_in), -1);
+      bool single = true;
+      for (int c = 0; c < 3 * nf && single; ++c) {
+        int& ff = first_fan[size_t(F[size_t(c / 3)][size_t(c % 3)])];
+        const int root = G[size_t(c / 3)][size_t(c % 3)];
+        if (ff < 0) ff = root;
+        else single = ff == root;
+      }
+      if (single) break;
+    }
     std::vector<std::pair<unsigned long long, int>> edges(static_cast<size_t>(3 * nf));
     for (int f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) {
@@ -371,10 +389,9 @@ CleanMesh cleanMesh(const SourceMesh& src, const CleanOptions& opt) {
       soup.corner_uv.push_back(c);
     }
   }
-  out.mesh = fromSoup(soup);
+  buildFromSoup(soup, out.mesh);
   out.has_uv = has_uv;
   out.has_color = has_color;
-  return out;
 }
 
 }  // namespace slitmap

@@ -282,47 +282,6 @@ void readPlyTristrips(const std::string& path, SoupImporter& soup) {
   }
 }
 
-// Checks the byte count a binary PLY needs against the file size (OpenMesh's reader does
-// not report truncation; it would silently return fewer elements).
-void checkPlyComplete(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  PlyHeader h = readPlyHeader(in, path);
-  if (h.format == "ascii") return;
-  const auto size = std::streamoff(fs::file_size(path));
-  std::streamoff need = h.data_offset;
-  in.seekg(h.data_offset);
-  for (const PlyElement& e : h.elements) {
-    bool fixed = true;
-    std::streamoff row = 0;
-    for (const PlyProperty& p : e.props) {
-      if (!p.count_type.empty()) fixed = false;
-      else row += plyTypeSize(p.type);
-    }
-    if (fixed) {
-      need += row * e.count;
-      in.seekg(need);
-      continue;
-    }
-    // Variable-size rows: walk them.
-    const bool big = h.format == "binary_big_endian";
-    for (long r = 0; r < e.count; ++r)
-      for (const PlyProperty& p : e.props) {
-        bool ok = true;
-        if (p.count_type.empty()) { in.seekg(plyTypeSize(p.type), std::ios::cur); need += plyTypeSize(p.type); }
-        else {
-          const long n = long(readBinaryScalar(in, p.count_type, big, ok));
-          if (!ok || n < 0) throw InputError(fileMessage(path, "truncated binary PLY (element '" + e.name + "' ends early)"));
-          const std::streamoff skip = std::streamoff(n) * plyTypeSize(p.type);
-          in.seekg(skip, std::ios::cur);
-          need += plyTypeSize(p.count_type) + skip;
-        }
-        if (need > size)
-          throw InputError(fileMessage(path, "truncated binary PLY (element '" + e.name + "' ends early)"));
-      }
-  }
-  if (need > size) throw InputError(fileMessage(path, "truncated binary PLY (data ends early)"));
-}
-
 bool plyHasElement(const std::string& path, const std::string& name) {
   std::ifstream in(path, std::ios::binary);
   PlyHeader h = readPlyHeader(in, path);
@@ -373,8 +332,157 @@ long findNonFiniteToken(const std::string& path, const std::string& ext) {
   return 0;
 }
 
+// Binary PLY is read here, not by OpenMesh: OpenMesh's PLY reader took 3 s for a
+// 1M-triangle scan and cannot report truncation; this reads the data block once, checks
+// every length against the file, and handles `face` and `tristrips` elements, vertex
+// colours, and any extra elements or properties (skipped).
+enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+PlyType plyType(const std::string& t) {
+  if (t == "char" || t == "int8") return PlyType::I8;
+  if (t == "uchar" || t == "uint8") return PlyType::U8;
+  if (t == "short" || t == "int16") return PlyType::I16;
+  if (t == "ushort" || t == "uint16") return PlyType::U16;
+  if (t == "int" || t == "int32") return PlyType::I32;
+  if (t == "uint" || t == "uint32") return PlyType::U32;
+  if (t == "float" || t == "float32") return PlyType::F32;
+  return PlyType::F64;
+}
+
+class PlyCursor {
+ public:
+  PlyCursor(const std::vector<char>& d, bool big, const std::string& path) : d_(d), big_(big), path_(path) {}
+  double read(PlyType t) {
+    static const size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+    const size_t n = sizes[int(t)];
+    if (pos_ + n > d_.size()) throw InputError(fileMessage(path_, "truncated binary PLY (data ends early)"));
+    unsigned char b[8];
+    std::memcpy(b, d_.data() + pos_, n);
+    pos_ += n;
+    if (big_) std::reverse(b, b + n);
+    switch (t) {
+      case PlyType::I8: return double(int8_t(b[0]));
+      case PlyType::U8: return double(b[0]);
+      case PlyType::I16: { int16_t v; std::memcpy(&v, b, 2); return v; }
+      case PlyType::U16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
+      case PlyType::I32: { int32_t v; std::memcpy(&v, b, 4); return v; }
+      case PlyType::U32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
+      case PlyType::F32: { float v; std::memcpy(&v, b, 4); return v; }
+      case PlyType::F64: { double v; std::memcpy(&v, b, 8); return v; }
+    }
+    return 0;
+  }
+
+ private:
+  const std::vector<char>& d_;
+  bool big_;
+  std::string path_;
+  size_t pos_ = 0;
+};
+
+void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
+  std::vector<char> data(size_t(fs::file_size(path)) - size_t(h.data_offset));
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(h.data_offset);
+    in.read(data.data(), std::streamsize(data.size()));
+  }
+  PlyCursor cur(data, h.format == "binary_big_endian", path);
+  bool have_vertices = false;
+  for (const PlyElement& e : h.elements) {
+    std::vector<PlyType> types, count_types;
+    for (const auto& p : e.props) {
+      types.push_back(plyType(p.type));
+      count_types.push_back(p.count_type.empty() ? PlyType::U8 : plyType(p.count_type));
+    }
+    if (e.name == "vertex" && !have_vertices) {
+      have_vertices = true;
+      int ix = -1, iy = -1, iz = -1, ic[4] = {-1, -1, -1, -1};
+      for (size_t k = 0; k < e.props.size(); ++k) {
+        const std::string& n = e.props[k].name;
+        if (n == "x") ix = int(k); else if (n == "y") iy = int(k); else if (n == "z") iz = int(k);
+        else if (n == "red" || n == "r") ic[0] = int(k); else if (n == "green" || n == "g") ic[1] = int(k);
+        else if (n == "blue" || n == "b") ic[2] = int(k); else if (n == "alpha" || n == "a") ic[3] = int(k);
+      }
+      if (ix < 0 || iy < 0 || iz < 0) throw InputError(fileMessage(path, "PLY vertex element has no x, y, z"));
+      const bool color = ic[0] >= 0 && ic[1] >= 0 && ic[2] >= 0;
+      out.positions.resize(size_t(e.count));
+      if (color) out.vertex_colors.assign(size_t(e.count), Eigen::Vector4f(1, 1, 1, 1));
+      std::vector<double> row(e.props.size());
+      for (long r = 0; r < e.count; ++r) {
+        for (size_t k = 0; k < e.props.size(); ++k) {
+          if (!e.props[k].count_type.empty()) {
+            const long n = long(cur.read(count_types[k]));
+            for (long j = 0; j < n; ++j) cur.read(types[k]);
+            continue;
+          }
+          row[k] = cur.read(types[k]);
+        }
+        out.positions[size_t(r)] = Eigen::Vector3d(row[size_t(ix)], row[size_t(iy)], row[size_t(iz)]);
+        if (color)
+          for (int c = 0; c < 4; ++c) {
+            if (ic[c] < 0) continue;
+            const bool is_byte = types[size_t(ic[c])] == PlyType::U8;
+            out.vertex_colors[size_t(r)][c] = float(is_byte ? row[size_t(ic[c])] / 255.0 : row[size_t(ic[c])]);
+          }
+      }
+      continue;
+    }
+    const bool faces = e.name == "face", strips = e.name == "tristrips";
+    std::vector<int> list;
+    for (long r = 0; r < e.count; ++r)
+      for (size_t k = 0; k < e.props.size(); ++k) {
+        if (e.props[k].count_type.empty()) { cur.read(types[k]); continue; }
+        const long n = long(cur.read(count_types[k]));
+        if (n < 0) throw InputError(fileMessage(path, "negative list length in PLY element '" + e.name + "'"));
+        const bool indices = (faces || strips) && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index");
+        list.clear();
+        for (long j = 0; j < n; ++j) {
+          const double x = cur.read(types[k]);
+          if (indices) list.push_back(int(x));
+        }
+        if (!indices) continue;
+        const long nv = long(out.positions.size());
+        auto check = [&](int i) {
+          if (i < 0 || i >= nv)
+            throw InputError(fileMessage(path, e.name + " " + std::to_string(r) + " references vertex index " +
+                                                   std::to_string(i) + " out of range (file has " + std::to_string(nv) +
+                                                   " vertices)"));
+        };
+        if (faces) {
+          ++out.polygons_read;
+          if (list.size() > 3) ++out.polygons_triangulated;
+          for (int i : list) check(i);
+          for (size_t j = 1; j + 1 < list.size(); ++j) out.triangles.push_back({list[0], list[j], list[j + 1]});
+        } else {
+          // Strips restart at -1; the winding alternates along a strip.
+          size_t run = 0;
+          for (size_t j = 0; j < list.size(); ++j) {
+            if (list[j] < 0) { run = 0; continue; }
+            check(list[j]);
+            if (++run >= 3) {
+              int a = list[j - 2], b = list[j - 1], c = list[j];
+              if (run % 2 == 0) std::swap(a, b);
+              out.triangles.push_back({a, b, c});
+              ++out.polygons_read;
+            }
+          }
+        }
+      }
+  }
+  if (!out.triangles.empty() && h.elements.size() && std::none_of(h.elements.begin(), h.elements.end(), [](const PlyElement& e) { return e.name == "face"; }))
+    out.notes.push_back("faces read from a PLY 'tristrips' element");
+}
+
 void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out) {
-  if (ext == "ply") checkPlyComplete(path);
+  if (ext == "ply") {
+    std::ifstream in(path, std::ios::binary);
+    PlyHeader h = readPlyHeader(in, path);
+    if (h.format != "ascii") {
+      readBinaryPly(path, h, out);
+      return;
+    }
+  }
   if (const long line = findNonFiniteToken(path, ext))
     throw InputError(fileMessage(path, "line " + std::to_string(line) + " has a NaN or infinite coordinate"));
   SoupImporter soup;

@@ -10,13 +10,12 @@
 
 namespace slitmap {
 
-PreparedSurface prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                               Progress& progress) {
-  PreparedSurface S;
+void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
+                    Progress& progress, PreparedSurface& S) {
   progress.begin("load");
   SourceMesh src = readMesh(input);
   progress.begin("clean");
-  S.clean = cleanMesh(src, clean);
+  cleanMesh(src, clean, S.clean);
   src.positions.clear();
   src.positions.shrink_to_fit();
   src.triangles.clear();
@@ -29,7 +28,6 @@ PreparedSurface prepareSurface(const std::string& input, const CleanOptions& cle
   progress.begin("topology");
   S.topology = prepareTopology(S.clean.mesh, topology, input);
   progress.end();
-  return S;
 }
 
 std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau, double log_rho, Domain domain) {
@@ -48,7 +46,7 @@ std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau,
 MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   MapResult R;
   R.domain = req.domain;
-  R.surface = prepareSurface(req.input, req.clean, req.topology, progress);
+  prepareSurface(req.input, req.clean, req.topology, progress, R.surface);
   const TriMesh& M = R.surface.clean.mesh;
   R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
   progress.begin("quality");

@@ -158,7 +158,7 @@ void cutAlongCycle(TriMesh& M, const std::vector<VertexHandle>& cycle) {
     if (!soup.colors.empty()) soup.colors.push_back(soup.colors[size_t(cycle[i].idx())]);
     for (auto h : right[i]) soup.faces[size_t(M.face_handle(h).idx())][size_t(cornerIndex(M, h))] = copy;
   }
-  M = fromSoup(soup);
+  buildFromSoup(soup, M);
 }
 
 // Edges considered by the Delaunay repair: those touching a boundary vertex.
@@ -197,53 +197,44 @@ long splitSameLoopEdges(TriMesh& M) {
 }  // namespace
 
 long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges) {
+  // In place with OpenMesh's 2-to-4 split; corner UVs are copied from the parent faces and
+  // interpolated at the new vertex, side by side (an edge on a UV seam keeps both sides).
+  const bool uv = M.has_halfedge_texcoords2D(), color = M.has_vertex_colors();
   long total = 0;
-  for (int round = 0; !edges.empty() && round < 64; ++round) {
-    std::vector<char> face_used(M.n_faces(), 0);
-    std::vector<HalfedgeHandle> todo;
-    std::vector<std::pair<int, int>> later;
-    for (const auto& [a, b] : edges) {
-      auto h = M.find_halfedge(VertexHandle(a), VertexHandle(b));
-      if (!h.is_valid()) continue;  // already split
-      const FaceHandle f0 = M.face_handle(h), f1 = M.face_handle(M.opposite_halfedge_handle(h));
-      if ((f0.is_valid() && face_used[size_t(f0.idx())]) || (f1.is_valid() && face_used[size_t(f1.idx())])) {
-        later.emplace_back(a, b);
-        continue;
-      }
-      if (f0.is_valid()) face_used[size_t(f0.idx())] = 1;
-      if (f1.is_valid()) face_used[size_t(f1.idx())] = 1;
-      todo.push_back(h);
+  for (const auto& [a, b] : edges) {
+    const VertexHandle va(a), vb(b);
+    const HalfedgeHandle h = M.find_halfedge(va, vb);
+    if (!h.is_valid()) continue;  // no longer an edge
+    struct Side { VertexHandle apex; TriMesh::TexCoord2D ta, tb, tc; bool valid = false; };
+    Side side[2];
+    int k = 0;
+    for (auto hh : {h, M.opposite_halfedge_handle(h)}) {
+      Side& sd = side[k++];
+      if (M.is_boundary(hh)) continue;
+      sd.valid = true;
+      sd.apex = M.to_vertex_handle(M.next_halfedge_handle(hh));
+      if (uv)
+        for (auto c : M.fh_range(M.face_handle(hh))) {
+          const VertexHandle v = M.to_vertex_handle(c);
+          (v == va ? sd.ta : v == vb ? sd.tb : sd.tc) = M.texcoord2D(c);
+        }
     }
-    if (todo.empty()) break;
-    FaceSoup soup = toSoup(M);
-    for (auto h : todo) {
-      const int a = M.from_vertex_handle(h).idx(), b = M.to_vertex_handle(h).idx();
-      const int m = int(soup.points.size());
-      soup.points.push_back(0.5 * (soup.points[size_t(a)] + soup.points[size_t(b)]));
-      if (!soup.colors.empty()) soup.colors.push_back(0.5f * (soup.colors[size_t(a)] + soup.colors[size_t(b)]));
-      for (auto hh : {h, M.opposite_halfedge_handle(h)}) {
-        if (M.is_boundary(hh)) continue;
-        const int f = M.face_handle(hh).idx();
-        // In face f the edge runs corner i -> corner j (i = from, j = to of hh).
-        const int j = cornerIndex(M, hh), i = (j + 2) % 3;
-        std::array<int, 3> t1 = soup.faces[size_t(f)], t2 = t1;
-        t1[size_t(j)] = m;  // (from, m, apex)
-        t2[size_t(i)] = m;  // (m, to, apex)
-        soup.faces[size_t(f)] = t1;
-        soup.faces.push_back(t2);
-        if (!soup.corner_uv.empty()) {
-          auto u1 = soup.corner_uv[size_t(f)], u2 = u1;
-          const Eigen::Vector2f mid = 0.5f * (u1[size_t(i)] + u1[size_t(j)]);
-          u1[size_t(j)] = mid;
-          u2[size_t(i)] = mid;
-          soup.corner_uv[size_t(f)] = u1;
-          soup.corner_uv.push_back(u2);
+    const VertexHandle vm = M.add_vertex(0.5 * (M.point(va) + M.point(vb)));
+    if (color) M.set_color(vm, 0.5f * (M.color(va) + M.color(vb)));
+    M.split(M.edge_handle(h), vm);
+    if (uv)
+      for (auto f : M.vf_range(vm)) {
+        const Side* sd = nullptr;
+        for (auto v : M.fv_range(f))
+          for (const Side& cand : side)
+            if (cand.valid && v == cand.apex) sd = &cand;
+        if (!sd) continue;
+        for (auto c : M.fh_range(f)) {
+          const VertexHandle v = M.to_vertex_handle(c);
+          M.set_texcoord2D(c, v == vm ? TriMesh::TexCoord2D(0.5f * (sd->ta + sd->tb)) : v == va ? sd->ta : v == vb ? sd->tb : sd->tc);
         }
       }
-    }
-    M = fromSoup(soup);
-    total += long(todo.size());
-    edges.swap(later);
+    ++total;
   }
   return total;
 }

@@ -29,7 +29,7 @@ const CorpusCase kCases[] = {
     {"meshlab_rangemap_lato000.ply", 21, 1.4, "select_component"},
     {"stanford_bun_zipper_res2.ply", 16, 1.6, "drop_duplicate_faces"},
     {"ogre.obj", 0, 1.5, "select_component"},
-    {"nefertiti_textured.glb", 21, 2.5, "weld"},
+    {"nefertiti_textured.glb", 24, 2.5, "weld"},
     {"leeperrysmith.glb", 2, 1.5, "puncture"},
     {"ycb_banana/textured_simple_reoriented.obj", 0, 1.2, "puncture"},
     {"ycb_scissors/textured_simple_reoriented.obj", 11, 1.6, "handle_cut"},

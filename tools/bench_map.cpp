@@ -5,6 +5,8 @@
 // with AMD and with METIS ordering.
 //
 // usage: slitmap_bench [--sizes 10000,100000,1000000,4000000] [--repeats 3] [--dir /tmp]
+#include <malloc.h>
+
 #include <Eigen/Sparse>
 #include <cmath>
 #include <memory>
@@ -65,7 +67,9 @@ std::map<std::string, double> measure(const std::string& ply, Ordering floor_ord
     return out;
   }
   // The floor: Dirichlet cotan Laplacian on the cleaned mesh, one factorization + solve.
-  PreparedSurface s = prepareSurface(ply, {}, {}, *std::make_unique<Progress>(true));
+  PreparedSurface s;
+  Progress quiet(true);
+  prepareSurface(ply, {}, {}, quiet, s);
   const TriMesh& M = s.clean.mesh;
   const double t0 = now();
   std::vector<int> col(M.n_vertices(), -1);
@@ -138,6 +142,8 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);  // as the CLI does (src/cli/main.cpp)
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   std::vector<long> sizes = {10000, 100000, 1000000, 4000000};
   int repeats = 3;
   std::string dir = "/tmp";

@@ -47,8 +47,9 @@ struct FaceSoup {
 };
 
 FaceSoup toSoup(const TriMesh& mesh);
-// Builds a mesh; throws InternalError if the soup is not manifold (which callers guarantee).
-TriMesh fromSoup(const FaceSoup& soup);
+// Rebuilds `mesh` in place from the soup (OpenMesh meshes copy on assignment, so callers
+// never assign whole meshes); throws InternalError if the soup is not manifold.
+void buildFromSoup(const FaceSoup& soup, TriMesh& mesh);
 
 inline Eigen::Vector3d toEigen(const TriMesh::Point& p) { return Eigen::Vector3d(p[0], p[1], p[2]); }
 

@@ -54,6 +54,7 @@ struct CleanMesh {
 };
 
 // Throws InputError when nothing usable remains (all faces degenerate, bad --component).
+void cleanMesh(const SourceMesh& source, const CleanOptions& options, CleanMesh& out);
 CleanMesh cleanMesh(const SourceMesh& source, const CleanOptions& options = {});
 
 // Length of the bounding-box diagonal of a point set.

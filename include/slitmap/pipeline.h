@@ -42,8 +42,8 @@ struct MapResult {
   Domain domain = Domain::Parallel;
 };
 
-PreparedSurface prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                               Progress& progress);
+void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
+                    Progress& progress, PreparedSurface& out);
 MapResult runSlitMap(const MapRequest& request, Progress& progress);
 
 // The texture coordinates of the output (README "Conventions"):

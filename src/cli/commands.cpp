@@ -68,7 +68,8 @@ int cmdInfo(const std::vector<std::string>& argv) {
   TopologyOptions topo;
   readCommon(a, clean, topo);
   Progress progress(a.has("--quiet"));
-  PreparedSurface s = prepareSurface(input, clean, topo, progress);
+  PreparedSurface s;
+  prepareSurface(input, clean, topo, progress, s);
   std::fputs(infoSummary(s).c_str(), stdout);
   if (a.has("--json")) {
     nlohmann::json j = infoReport(s);
