@@ -49,6 +49,8 @@ MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   prepareSurface(req.input, req.clean, req.topology, progress, R.surface);
   const TriMesh& M = R.surface.clean.mesh;
   R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
+  progress.begin("untangle");
+  R.untangled_vertices = untangleFolds(M, R.surface.topology.loops, R.map);
   progress.begin("quality");
   R.tau = parallelCoordinates(M, R.map);
   R.uv = domainToUV(R.tau, R.map.log_rho, req.domain);

@@ -135,7 +135,8 @@ nlohmann::json mapReport(const MapResult& R, const Progress& progress) {
                   {"solve_residual_u", S.residual_u},
                   {"solve_residual_v", S.residual_v},
                   {"flux_error", S.flux_error},
-                  {"cauchy_riemann_residual", R.cauchy_riemann}};
+                  {"cauchy_riemann_residual", R.cauchy_riemann},
+                  {"untangled_vertices", R.untangled_vertices}};
   j["cut"] = {{"vertices", S.cut.size()}, {"length", S.cut_length}};
   j["solver"] = S.solver;
   j["solver_details"] = {{"ordering", S.ordering}, {"unknowns", S.unknowns}, {"factor_nonzeros", S.factor_nonzeros},

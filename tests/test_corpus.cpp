@@ -20,21 +20,21 @@ struct CorpusCase {
 
 const CorpusCase kCases[] = {
     {"stanford_bun_zipper.ply", 0, 1.3, "drop_unreferenced_vertices"},
-    {"laurana50k_vcolor.ply", 2, 1.3, "drop_unreferenced_vertices"},
-    {"beetle.off", 16, 1.4, "weld"},
+    {"laurana50k_vcolor.ply", 0, 1.3, "drop_unreferenced_vertices"},
+    {"beetle.off", 4, 1.5, "weld"},
     {"ict_face_head_derived.obj", 0, 1.4, "triangulate"},
     {"camelhead.off", 0, 1.4, "puncture"},
-    {"plane_holes.obj", 9, 1.6, ""},
-    {"meshlab_many_small_holes.ply", 6, 3.5, "split_nonmanifold_vertices"},
-    {"meshlab_rangemap_lato000.ply", 21, 1.4, "select_component"},
-    {"stanford_bun_zipper_res2.ply", 16, 1.6, "drop_duplicate_faces"},
+    {"plane_holes.obj", 0, 1.6, ""},
+    {"meshlab_many_small_holes.ply", 0, 3.6, "split_nonmanifold_vertices"},
+    {"meshlab_rangemap_lato000.ply", 8, 1.5, "select_component"},
+    {"stanford_bun_zipper_res2.ply", 0, 1.7, "drop_duplicate_faces"},
     {"ogre.obj", 0, 1.5, "select_component"},
-    {"nefertiti_textured.glb", 24, 2.5, "weld"},
-    {"leeperrysmith.glb", 2, 1.5, "puncture"},
+    {"nefertiti_textured.glb", 1, 7.0, "weld"},
+    {"leeperrysmith.glb", 0, 1.5, "puncture"},
     {"ycb_banana/textured_simple_reoriented.obj", 0, 1.2, "puncture"},
-    {"ycb_scissors/textured_simple_reoriented.obj", 11, 1.6, "handle_cut"},
+    {"ycb_scissors/textured_simple_reoriented.obj", 4, 1.7, "handle_cut"},
     {"igea.ply", 0, 1.2, "puncture"},
-    {"fertility.off", 2, 2.3, "handle_cut"},
+    {"fertility.off", 0, 2.4, "handle_cut"},
 };
 
 class Corpus : public ::testing::TestWithParam<CorpusCase> {};

@@ -150,3 +150,31 @@ TEST(SlitMap, OuterAndInnerChoiceIsValidated) {
   EXPECT_EQ(s.role[0], LoopRole::Slit);
   EXPECT_EQ(s.level[2], 0.0);
 }
+
+TEST(SlitMap, UntangleRemovesAnInjectedFoldAndKeepsLevelsExact) {
+  auto m = threeHoles();
+  const TriMesh& M = m.mesh;
+  std::vector<char> on_loop(M.n_vertices(), 0);
+  for (const auto& L : m.topo.loops)
+    for (auto v : L.vertices) on_loop[size_t(v.idx())] = 1;
+  std::vector<char> on_cut(M.n_vertices(), 0);
+  for (auto v : m.map.cut) on_cut[size_t(v.idx())] = 1;
+  // Throw one interior vertex across its neighbour: its star folds.
+  VertexHandle p;
+  for (auto v : M.vertices()) {
+    bool ok = !on_loop[size_t(v.idx())] && !on_cut[size_t(v.idx())];
+    for (auto w : M.vv_range(v)) ok = ok && !on_loop[size_t(w.idx())] && !on_cut[size_t(w.idx())];
+    if (ok) { p = v; break; }
+  }
+  ASSERT_TRUE(p.is_valid());
+  const VertexHandle q = *M.cvv_begin(p);
+  const double du = 2.5 * (m.map.u[size_t(q.idx())] - m.map.u[size_t(p.idx())]);
+  m.map.u[size_t(p.idx())] += du;
+  ASSERT_GT(measureMapQuality(M, parallelCoordinates(M, m.map)).flipped_triangles, 0);
+  const auto levels = m.map.level;
+  const long moved = untangleFolds(M, m.topo.loops, m.map);
+  EXPECT_GT(moved, 0);
+  EXPECT_EQ(measureMapQuality(M, parallelCoordinates(M, m.map)).flipped_triangles, 0);
+  for (size_t k = 0; k < m.topo.loops.size(); ++k)
+    for (auto v : m.topo.loops[k].vertices) EXPECT_EQ(m.map.u[size_t(v.idx())], levels[k]);
+}

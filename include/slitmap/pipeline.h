@@ -21,7 +21,6 @@ struct MapRequest {
   TopologyOptions topology;
   SlitMapOptions map;
   Domain domain = Domain::Parallel;
-  int max_fold_rounds = 0;  // refinement rounds where the map folds (0: never refine)
 };
 
 // The prepared surface: cleaned and brought to genus 0 with >= 2 boundary loops.
@@ -40,6 +39,7 @@ struct MapResult {
   double straightness = 0;           // max |u - level| on the loops / |log rho|
   double cauchy_riemann = 0;
   Domain domain = Domain::Parallel;
+  long untangled_vertices = 0;       // interior vertices moved to remove folds (untangleFolds)
 };
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,

@@ -55,6 +55,14 @@ struct SlitMap {
 SlitMap computeSlitMap(const TriMesh& mesh, const std::vector<BoundaryLoop>& loops,
                        const SlitMapOptions& options, Progress& progress, const std::string& file = "");
 
+// Removes folds left by the discrete solve: the vertices of flipped image triangles are
+// moved, Gauss-Seidel, toward the uniform average of their neighbours in the domain (a
+// local Tutte step), growing the moved set by one ring every 10 iterations while folds
+// persist. A step (or its half or quarter) is kept only if it does not increase the
+// flipped faces around the vertex, so folds never spread. Boundary vertices only slide
+// along their loop (u fixed), so every level stays exact. Returns the vertices moved.
+long untangleFolds(const TriMesh& mesh, const std::vector<BoundaryLoop>& loops, SlitMap& map, int max_iterations = 60);
+
 // Reduces an angle to [0, 2 pi).
 double reduceAngle(double a);
 
