@@ -1,5 +1,6 @@
 #include "slitmap/cotan_laplacian.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slitmap {
@@ -29,6 +30,24 @@ std::vector<double> edgeCotanWeights(const TriMesh& M, const std::vector<double>
   for (auto e : M.edges())
     w[size_t(e.idx())] = hw[size_t(M.halfedge_handle(e, 0).idx())] + hw[size_t(M.halfedge_handle(e, 1).idx())];
   return w;
+}
+
+Eigen::SparseMatrix<double> assembleReducedLaplacian(const TriMesh& M, const std::vector<double>& ew,
+                                                     const std::vector<int>& col, int n) {
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(M.n_edges() * 3);
+  for (auto e : M.edges()) {
+    auto h = M.halfedge_handle(e, 0);
+    const int ci = col[size_t(M.from_vertex_handle(h).idx())], cj = col[size_t(M.to_vertex_handle(h).idx())];
+    if (ci == cj && ci >= 0) continue;
+    const double w = ew[size_t(e.idx())];
+    if (ci >= 0) trip.emplace_back(ci, ci, w);
+    if (cj >= 0) trip.emplace_back(cj, cj, w);
+    if (ci >= 0 && cj >= 0) trip.emplace_back(std::max(ci, cj), std::min(ci, cj), -w);
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  return A;
 }
 
 std::vector<double> applyLaplacian(const TriMesh& M, const std::vector<double>& ew, const std::vector<double>& f) {

@@ -122,21 +122,7 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
 
   const std::vector<double> hw = halfedgeCotanWeights(M);
   const std::vector<double> ew = edgeCotanWeights(M, hw);
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(M.n_edges() * 3 + nv);
-  for (auto e : M.edges()) {
-    auto h = M.halfedge_handle(e, 0);
-    const int ci = col[size_t(M.from_vertex_handle(h).idx())], cj = col[size_t(M.to_vertex_handle(h).idx())];
-    if (ci == cj && ci >= 0) continue;  // both on one loop: contributes nothing
-    const double w = ew[size_t(e.idx())];
-    if (ci >= 0) trip.emplace_back(ci, ci, w);
-    if (cj >= 0) trip.emplace_back(cj, cj, w);
-    if (ci >= 0 && cj >= 0) trip.emplace_back(std::max(ci, cj), std::min(ci, cj), -w);
-  }
-  Eigen::SparseMatrix<double> A(nc, nc);
-  A.setFromTriplets(trip.begin(), trip.end());
-  trip.clear();
-  trip.shrink_to_fit();
+  const Eigen::SparseMatrix<double> A = assembleReducedLaplacian(M, ew, col, nc);
 
   progress.begin("factorize");
   SpdSolver solver(opt.ordering);

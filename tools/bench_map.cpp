@@ -77,17 +77,7 @@ std::map<std::string, double> measure(const std::string& ply, Ordering floor_ord
   for (auto v : M.vertices())
     if (!M.is_boundary(v)) col[size_t(v.idx())] = n++;
   const auto ew = edgeCotanWeights(M, halfedgeCotanWeights(M));
-  std::vector<Eigen::Triplet<double>> trip;
-  for (auto e : M.edges()) {
-    auto h = M.halfedge_handle(e, 0);
-    const int i = col[size_t(M.from_vertex_handle(h).idx())], j = col[size_t(M.to_vertex_handle(h).idx())];
-    const double w = ew[size_t(e.idx())];
-    if (i >= 0) trip.emplace_back(i, i, w);
-    if (j >= 0) trip.emplace_back(j, j, w);
-    if (i >= 0 && j >= 0) trip.emplace_back(std::max(i, j), std::min(i, j), -w);
-  }
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(trip.begin(), trip.end());
+  const Eigen::SparseMatrix<double> A = assembleReducedLaplacian(M, ew, col, n);
   const double t1 = now();
   SpdSolver solver(floor_ordering);
   solver.factorize(A);

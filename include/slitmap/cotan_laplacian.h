@@ -5,6 +5,7 @@
 // (negative weights of obtuse pairs included).
 #pragma once
 
+#include <Eigen/Sparse>
 #include <vector>
 
 #include "slitmap/mesh.h"
@@ -17,6 +18,12 @@ std::vector<double> halfedgeCotanWeights(const TriMesh& mesh);
 
 // Edge weights w_ab = sum of its two half-edge weights, indexed by edge.
 std::vector<double> edgeCotanWeights(const TriMesh& mesh, const std::vector<double>& halfedge_weights);
+
+// P^T L P, lower triangle, for the column map `col` (vertex -> unknown, -1 for a vertex held
+// at zero): several vertices may share a column (a boundary loop that is one unknown);
+// edges inside one column contribute nothing. n is the number of columns.
+Eigen::SparseMatrix<double> assembleReducedLaplacian(const TriMesh& mesh, const std::vector<double>& edge_weights,
+                                                     const std::vector<int>& col, int n);
 
 // (L f)_i = sum_j w_ij (f_i - f_j), for every vertex.
 std::vector<double> applyLaplacian(const TriMesh& mesh, const std::vector<double>& edge_weights,
