@@ -75,7 +75,11 @@ add_library(slitmap_core
   src/pipeline.cpp
   src/report.cpp
   src/generate.cpp
+  src/image.cpp
+  src/atlas_layout.cpp
+  src/bake.cpp
 )
+set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(slitmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
                                    PRIVATE TinyGLTF::TinyGLTF)
@@ -88,9 +92,16 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_core PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
+# ---- Image module (OpenImageIO): loaded by the CLI only for atlas/diff ----
+add_library(slitmap_image SHARED src/image/image_io.cpp src/image/atlas_job.cpp src/image/image_commands.cpp src/cli/args.cpp)
+target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
+set_target_properties(slitmap_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 # ---- Command-line tool (thin over the library) ----
 add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/commands.cpp)
-target_link_libraries(slitmap PRIVATE slitmap_core)
+target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})
+add_dependencies(slitmap slitmap_image)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})
 
 # ---- Benchmark and sample generator ----

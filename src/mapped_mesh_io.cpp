@@ -30,10 +30,11 @@ void finish(FilePtr& f, const std::string& path) {
 }
 
 void writeObj(const std::string& tmp, const std::string& path, const TriMesh& M, const std::vector<Eigen::Vector2d>& uv,
-              const std::string& comment) {
+              const std::string& comment, const std::string& mtllib, const std::string& material) {
   FilePtr f = openOut(tmp, path);
   std::fprintf(f.get(), "# slitmap %s\n", SLITMAP_VERSION);
   if (!comment.empty()) std::fprintf(f.get(), "# %s\n", comment.c_str());
+  if (!mtllib.empty()) std::fprintf(f.get(), "mtllib %s\n", mtllib.c_str());
   for (auto v : M.vertices()) {
     const auto& p = M.point(v);
     std::fprintf(f.get(), "v %.17g %.17g %.17g\n", p[0], p[1], p[2]);
@@ -56,6 +57,7 @@ void writeObj(const std::string& tmp, const std::string& path, const TriMesh& M,
       }
       vt_of[size_t(h.idx())] = id;
     }
+  if (!material.empty()) std::fprintf(f.get(), "usemtl %s\n", material.c_str());
   for (auto fh : M.faces()) {
     std::fputc('f', f.get());
     for (auto h : M.fh_range(fh))
@@ -102,12 +104,12 @@ void writePly(const std::string& tmp, const std::string& path, const TriMesh& M,
 }  // namespace
 
 void writeMeshWithCornerUV(const std::string& path, const TriMesh& M, const std::vector<Eigen::Vector2d>& uv,
-                           const std::string& comment) {
+                           const std::string& comment, const std::string& mtllib, const std::string& material) {
   const std::string ext = fileExtension(path);
   if (ext != "obj" && ext != "ply")
     throw InputError(fileMessage(path, "output must be .obj or .ply"));
   writeAtomically(path, [&](const std::string& tmp) {
-    if (ext == "obj") writeObj(tmp, path, M, uv, comment);
+    if (ext == "obj") writeObj(tmp, path, M, uv, comment, mtllib, material);
     else writePly(tmp, path, M, uv, comment);
   });
 }

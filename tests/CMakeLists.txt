@@ -9,7 +9,8 @@ function(slitmap_test name)
   target_compile_options(${name} PRIVATE ${SLITMAP_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     SLITMAP_CORPUS_DIR="${SLITMAP_CORPUS_DIR}"
-    SLITMAP_CLI="$<TARGET_FILE:slitmap>")
+    SLITMAP_CLI="$<TARGET_FILE:slitmap>"
+    SLITMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} slitmap)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
@@ -21,6 +22,8 @@ slitmap_test(test_slit_map)
 slitmap_test(test_accuracy)
 slitmap_test(test_cli)
 slitmap_test(test_corpus)
+slitmap_test(test_atlas)
+target_link_libraries(test_atlas PRIVATE slitmap_image)
 
 # samples/ is reproducible: regenerating it gives the committed bytes.
 add_test(NAME Samples.RegenerateIdentical

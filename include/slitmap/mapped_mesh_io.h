@@ -17,7 +17,9 @@ namespace slitmap {
 
 // uv indexed by half-edge (corner at to_vertex(h) of face(h)). Format from the extension
 // (.obj or .ply); throws InputError for another extension or an unwritable path.
+// For OBJ, mtllib/material add `mtllib` and `usemtl` lines when not empty.
 void writeMeshWithCornerUV(const std::string& path, const TriMesh& mesh, const std::vector<Eigen::Vector2d>& uv,
-                           const std::string& comment = "");
+                           const std::string& comment = "", const std::string& mtllib = "",
+                           const std::string& material = "");
 
 }  // namespace slitmap

@@ -2,6 +2,9 @@
 // line on stderr and an exit code (2: bad input, 1: internal failure).
 #include <malloc.h>
 
+#include <dlfcn.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -21,7 +24,32 @@ const char* kUsage =
     "commands:\n"
     "  info MESH       counts, defects fixed, genus and boundary loops of a mesh\n"
     "  map MESH -o OUT parallel or circular slit map, written as per-corner UVs\n"
+    "  atlas MESH -o D single-chart texture atlas: bakes on the slit rectangle\n"
+    "  diff A B        image comparison for baked-atlas tests\n"
     "  generate KIND   procedural meshes (samples, tests, benchmarks)\n";
+
+// Runs an image command from libslitmap_image.so, found next to this executable.
+int runImageCommand(const std::string& cmd, const std::vector<std::string>& args) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string dir = n > 0 ? std::string(self, size_t(n)) : std::string(".");
+  dir = dir.substr(0, dir.find_last_of('/'));
+  const std::string lib = dir + "/libslitmap_image.so";
+  void* h = dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!h) {
+    std::fprintf(stderr, "slitmap: internal error: cannot load %s: %s\n", lib.c_str(), dlerror());
+    return 1;
+  }
+  using Fn = int (*)(const char*, int, const char* const*);
+  auto fn = reinterpret_cast<Fn>(dlsym(h, "slitmap_image_command"));
+  if (!fn) {
+    std::fprintf(stderr, "slitmap: internal error: %s has no slitmap_image_command\n", lib.c_str());
+    return 1;
+  }
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  return fn(cmd.c_str(), int(argv.size()), argv.data());
+}
 
 }  // namespace
 
@@ -46,6 +74,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return slitmap::cli::cmdInfo(args);
     if (cmd == "map") return slitmap::cli::cmdMap(args);
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
+    if (cmd == "atlas" || cmd == "diff") return runImageCommand(cmd, args);
     std::fprintf(stderr, "slitmap: unknown command '%s' (try slitmap --help)\n", cmd.c_str());
     return 2;
   } catch (const slitmap::InputError& e) {

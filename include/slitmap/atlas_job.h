@@ -1,0 +1,38 @@
+// The `atlas` job: slit map -> layout -> bakes -> images, OBJ + MTL and report in a folder.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "slitmap/atlas_layout.h"
+#include "slitmap/bake.h"
+#include "slitmap/pipeline.h"
+
+namespace slitmap {
+
+struct AtlasRequest {
+  MapRequest map;             // domain is forced to parallel
+  AtlasOptions layout;
+  BakeRequest bake;
+  int normal_depth = 8;       // 8 or 16 bits for normal maps
+  std::string out_dir;
+};
+
+struct AtlasResult {
+  MapResult map;
+  AtlasLayout layout;
+  BakeOutput bake;
+  std::string color_source;
+  std::vector<std::string> files;  // written, in order
+};
+
+// Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake
+// (color.png sRGB 8-bit; normal.png, normal_object.png linear 8/16-bit; position.exr,
+// scale.exr 32-bit float; checker.png). Everything that can fail on input is checked
+// before the first file is written.
+AtlasResult runAtlas(const AtlasRequest& request, Progress& progress);
+
+nlohmann::json atlasReport(const AtlasResult& result, const Progress& progress);
+
+}  // namespace slitmap

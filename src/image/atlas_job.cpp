@@ -1,0 +1,105 @@
+#include "slitmap/atlas_job.h"
+
+#include <filesystem>
+
+#include "slitmap/error.h"
+#include "slitmap/atomic_file.h"
+#include "slitmap/image_io.h"
+#include "slitmap/mapped_mesh_io.h"
+#include "slitmap/report.h"
+
+namespace fs = std::filesystem;
+
+namespace slitmap {
+
+namespace {
+
+std::string imageFile(const std::string& bake) {
+  return bake == "position" || bake == "scale" ? bake + ".exr" : bake + ".png";
+}
+
+}  // namespace
+
+AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
+  AtlasResult R;
+  std::error_code ec;
+  if (req.out_dir.empty()) throw InputError("atlas: -o OUT_DIR is required");
+  if (fs::exists(req.out_dir, ec) && !fs::is_directory(req.out_dir, ec))
+    throw InputError(fileMessage(req.out_dir, "output exists and is not a folder"));
+  if (!fs::exists(fs::absolute(req.out_dir).parent_path(), ec))
+    throw InputError(fileMessage(req.out_dir, "parent folder does not exist"));
+  if (req.normal_depth != 8 && req.normal_depth != 16) throw InputError("--depth must be 8 or 16");
+  if (req.bake.samples < 1 || req.bake.samples > 64) throw InputError("--samples must be between 1 and 64");
+  if (req.layout.size < 16 || req.layout.size > 16384)
+    throw InputError("--size " + std::to_string(req.layout.size) + " is out of range (16 to 16384)");
+
+  MapRequest mreq = req.map;
+  mreq.domain = Domain::Parallel;
+  R.map = runSlitMap(mreq, progress);
+  const TriMesh& M = R.map.surface.clean.mesh;
+
+  // The source texture is needed only by the colour bake.
+  Image texture;
+  const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
+  if (want_color && R.map.surface.clean.texture.present() && R.map.surface.clean.has_uv) {
+    progress.begin("texture");
+    texture = readColorTexture(R.map.surface.clean.texture, req.map.input);
+  }
+  progress.begin("layout");
+  R.layout = layoutAtlas(M, R.map.map, req.layout);
+  progress.begin("bake");
+  MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
+  R.color_source = eval.colorSource();
+  R.bake = bakeAtlas(M, R.layout, eval, req.bake);
+
+  progress.begin("write");
+  fs::create_directories(req.out_dir, ec);
+  if (ec) throw InputError(fileMessage(req.out_dir, "cannot create folder: " + ec.message()));
+  for (const auto& name : req.bake.bakes) {
+    const std::string path = (fs::path(req.out_dir) / imageFile(name)).string();
+    const ImageEncoding enc = name == "color" ? ImageEncoding::Png8Srgb
+                              : name == "position" || name == "scale" ? ImageEncoding::ExrFloat
+                              : name == "checker" ? ImageEncoding::Png8Srgb
+                              : req.normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear;
+    Image img = R.bake.images.at(name);
+    if (name == "normal" || name == "normal_object")
+      for (auto& v : img.pixels) v = 0.5f * (v + 1.f);  // [-1, 1] -> [0, 1]
+    if (name == "checker") for (auto& v : img.pixels) v = srgbToLinear(v);
+    writeImage(path, img, enc);
+    R.files.push_back(path);
+  }
+  const std::string mtl = (fs::path(req.out_dir) / "atlas.mtl").string();
+  writeAtomically(mtl, [&](const std::string& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(fileMessage(mtl, "cannot open for writing"));
+    std::fprintf(f, "# slitmap %s atlas material\nnewmtl slitmap_atlas\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\n", SLITMAP_VERSION);
+    if (want_color) std::fprintf(f, "map_Kd color.png\n");
+    if (std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "normal") != req.bake.bakes.end())
+      std::fprintf(f, "# tangent-space normal map (glTF convention, +Y up, tangent along +U)\nnorm normal.png\n");
+    std::fclose(f);
+  });
+  R.files.push_back(mtl);
+  const std::string obj = (fs::path(req.out_dir) / "atlas.obj").string();
+  writeMeshWithCornerUV(obj, M, R.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
+  R.files.push_back(obj);
+  progress.end();
+  return R;
+}
+
+nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
+  nlohmann::json j = mapReport(R.map, progress);
+  const auto& L = R.layout;
+  j["atlas"] = {{"width", L.width},
+                {"height", L.height},
+                {"slit_gap_px", L.slit_gap_px},
+                {"coverage", R.bake.coverage},
+                {"dilated_texels", R.bake.dilated_texels},
+                {"texel_density", {{"min", L.texel_density.min}, {"median", L.texel_density.median}, {"max", L.texel_density.max}}},
+                {"seam_difference", R.bake.seam_difference},
+                {"adjacent_column_difference", R.bake.adjacent_column_difference},
+                {"color_source", R.color_source},
+                {"files", R.files}};
+  return j;
+}
+
+}  // namespace slitmap

@@ -1,0 +1,124 @@
+// The image subcommands (`atlas`, `diff`), built into libslitmap_image.so, which the
+// `slitmap` executable loads only for them: OpenImageIO's 0.36 s start-up cost is paid
+// by the commands that read or write images, not by `map` or `info`. Errors are reported
+// here (the exception types of this library are its own) and turned into exit codes.
+#include <cstdio>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "../cli/args.h"
+#include "slitmap/atlas_job.h"
+#include "slitmap/atomic_file.h"
+#include "slitmap/error.h"
+#include "slitmap/image_io.h"
+#include "slitmap/report.h"
+
+using namespace slitmap;
+using slitmap::cli::Args;
+
+namespace {
+
+int cmdAtlas(const std::vector<std::string>& argv) {
+  Args a("atlas", argv,
+         {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples", "--slit-gap", "--json", "--aspect",
+          "--depth", "--weld", "--component", "--puncture", "--ordering"},
+         {"--quiet"});
+  if (a.help()) {
+    std::printf(
+        "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
+        "Bakes the mesh's textures into one chart filling the parallel slit rectangle and writes\n"
+        "OUT_DIR/atlas.obj (+ atlas.mtl) with the new UVs and one image per bake.\n\n"
+        "  --size N        longer image side in texels (default 2048; 16..16384)\n"
+        "  --aspect 1      force a square image (default: the rectangle's 2 pi : -log rho)\n"
+        "  --bake LIST     comma list of color, normal, normal_object, position, checker, scale\n"
+        "                  (default color)\n"
+        "  --samples S     samples per texel (default 4, deterministic jitter)\n"
+        "  --slit-gap PX   open each slit into a gap of PX texels (default 4; 0 = exact layout)\n"
+        "  --depth 8|16    bits of the normal maps (default 8)\n"
+        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
+        "  --json FILE     the report (map report plus \"atlas\")\n"
+        "  --quiet         no progress lines\n");
+    return 0;
+  }
+  if (a.positional().size() != 1) throw InputError("atlas: expected exactly one mesh file");
+  AtlasRequest req;
+  req.map.input = a.positional()[0];
+  protectInputPath(req.map.input);
+  req.out_dir = a.has("-o") ? a.get("-o") : a.get("--output");
+  req.map.clean.weld_eps = a.getDouble("--weld", 0.0);
+  req.map.clean.component = a.getInt("--component", -1);
+  req.map.map.outer = a.getInt("--outer", 0);
+  req.map.map.inner = a.getInt("--inner", 1);
+  req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  for (const auto& p : a.all("--puncture")) {
+    double x, y, z;
+    char c1, c2;
+    if (std::sscanf(p.c_str(), "%lf%c%lf%c%lf", &x, &c1, &y, &c2, &z) != 5 || c1 != ',' || c2 != ',')
+      throw InputError("--puncture expects X,Y,Z, got '" + p + "'");
+    req.map.topology.punctures.emplace_back(x, y, z);
+  }
+  req.layout.size = a.getInt("--size", 2048);
+  req.layout.square = a.has("--aspect");
+  if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
+  req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
+  req.bake.bakes = parseBakeList(a.get("--bake", "color"));
+  req.bake.samples = a.getInt("--samples", 4);
+  req.normal_depth = a.getInt("--depth", 8);
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  Progress progress(a.has("--quiet"));
+  AtlasResult r = runAtlas(req, progress);
+  std::printf("atlas %dx%d, coverage %.4f%%, colour from %s, %zu files in %s\n", r.layout.width, r.layout.height,
+              100 * r.bake.coverage, r.color_source.c_str(), r.files.size(), req.out_dir.c_str());
+  std::fputs(mapSummary(r.map).c_str(), stdout);
+  if (a.has("--json")) writeJson(a.get("--json"), atlasReport(r, progress));
+  return 0;
+}
+
+int cmdDiff(const std::vector<std::string>& argv) {
+  Args a("diff", argv, {"--fail-above", "-o", "--output"}, {});
+  if (a.help()) {
+    std::printf(
+        "usage: slitmap diff A B [--fail-above T] [-o DIFF.png]\n\n"
+        "Compares two images with OpenImageIO (per-channel absolute error of values in [0,1]):\n"
+        "prints mean, RMS and max error, PSNR and the pixels over T. Exit code 1 when any pixel\n"
+        "differs by more than T (default 0: any difference), 2 when an image cannot be read or\n"
+        "the sizes differ. -o writes |A - B| scaled so the largest difference is white.\n");
+    return 0;
+  }
+  if (a.positional().size() != 2) throw InputError("diff: expected two images");
+  const double t = a.getDouble("--fail-above", 0.0);
+  if (t < 0) throw InputError("--fail-above must be >= 0");
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  for (const auto& p : a.positional()) protectInputPath(p);
+  if (!out.empty()) checkOutputPath(out);
+  const ImageComparison c = compareImages(a.positional()[0], a.positional()[1], t, out);
+  std::printf("mean %.6g  rms %.6g  max %.6g at (%d, %d)  psnr %.2f dB  over %.6g: %ld of %ld pixels\n", c.mean_error,
+              c.rms_error, c.max_error, c.max_x, c.max_y, c.psnr, t, c.pixels_over, c.pixels);
+  return c.pixels_over > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+extern "C" int slitmap_image_command(const char* command, int argc, const char* const* argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  const std::string cmd = command;
+  try {
+    if (cmd == "atlas") return cmdAtlas(args);
+    if (cmd == "diff") return cmdDiff(args);
+    std::fprintf(stderr, "slitmap: unknown image command '%s'\n", command);
+    return 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "slitmap: %s\n", e.what());
+    return 2;
+  } catch (const InternalError& e) {
+    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "slitmap: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
+    return 1;
+  }
+}

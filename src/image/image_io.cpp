@@ -1,0 +1,136 @@
+#include "slitmap/image_io.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "slitmap/atomic_file.h"
+#include "slitmap/error.h"
+
+namespace slitmap {
+
+namespace {
+
+Image toImage(const OIIO::ImageSpec& spec, const std::vector<float>& px) {
+  Image img(spec.width, spec.height, spec.nchannels);
+  img.pixels = px;
+  return img;
+}
+
+Image readWith(std::unique_ptr<OIIO::ImageInput> in, const std::string& name) {
+  if (!in) throw InputError(fileMessage(name, "cannot read image: " + OIIO::geterror()));
+  const OIIO::ImageSpec spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    throw InputError(fileMessage(name, "image has no pixels"));
+  std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
+    throw InputError(fileMessage(name, "cannot decode image: " + in->geterror()));
+  in->close();
+  Image img = toImage(spec, px);
+  img.channels = spec.nchannels;
+  return img;
+}
+
+bool isEncodedInteger(const OIIO::ImageSpec& spec) {
+  return spec.format.basetype == OIIO::TypeDesc::UINT8 || spec.format.basetype == OIIO::TypeDesc::UINT16;
+}
+
+Image toLinearRgb(const Image& raw, bool srgb) {
+  Image out(raw.width, raw.height, 3);
+  for (int y = 0; y < raw.height; ++y)
+    for (int x = 0; x < raw.width; ++x) {
+      const float* p = raw.at(x, y);
+      float* q = out.at(x, y);
+      for (int c = 0; c < 3; ++c) {
+        const float v = p[std::min(c, raw.channels - 1)];  // grey images replicate
+        q[c] = srgb ? srgbToLinear(v) : v;
+      }
+    }
+  return out;
+}
+
+}  // namespace
+
+Image readColorTexture(const TextureRef& ref, const std::string& context) {
+  const std::string name = ref.path.empty() ? context + " (embedded texture)" : ref.path;
+  std::unique_ptr<OIIO::ImageInput> in;
+  OIIO::Filesystem::IOMemReader mem(ref.bytes.data(), ref.bytes.size());
+  if (!ref.bytes.empty()) {
+    std::string ext = ref.mime == "image/jpeg" ? "jpg" : ref.mime == "image/png" ? "png" : "";
+    if (ext.empty()) {  // sniff
+      ext = ref.bytes.size() > 3 && ref.bytes[0] == 0xFF && ref.bytes[1] == 0xD8 ? "jpg" : "png";
+    }
+    in = OIIO::ImageInput::open("embedded." + ext, nullptr, &mem);
+  } else {
+    std::error_code ec;
+    if (!std::filesystem::exists(ref.path, ec)) throw InputError(fileMessage(ref.path, "texture file not found"));
+    in = OIIO::ImageInput::open(ref.path);
+  }
+  if (!in) throw InputError(fileMessage(name, "cannot read texture: " + OIIO::geterror()));
+  const bool srgb = isEncodedInteger(in->spec());
+  Image raw = readWith(std::move(in), name);
+  return toLinearRgb(raw, srgb);
+}
+
+Image readImageRaw(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(fileMessage(path, "no such file"));
+  return readWith(OIIO::ImageInput::open(path), path);
+}
+
+void writeImage(const std::string& path, const Image& img, ImageEncoding enc) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    const bool exr = enc == ImageEncoding::ExrFloat;
+    const OIIO::TypeDesc type = exr ? OIIO::TypeDesc::FLOAT
+                                    : enc == ImageEncoding::Png16Linear ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
+    OIIO::ImageSpec spec(img.width, img.height, img.channels, type);
+    std::vector<float> px = img.pixels;
+    if (!exr)
+      for (auto& v : px) v = std::clamp(enc == ImageEncoding::Png8Srgb ? linearToSrgb(v) : v, 0.f, 1.f);
+    if (enc == ImageEncoding::Png8Srgb) spec.attribute("oiio:ColorSpace", "sRGB");
+    else if (!exr) spec.attribute("oiio:ColorSpace", "Linear");
+    if (!exr) spec.attribute("png:compressionLevel", 3);
+    if (exr) spec.attribute("compression", "zip");
+    auto out = OIIO::ImageOutput::create(exr ? "openexr" : "png");
+    if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close())
+      throw InputError(fileMessage(path, "cannot write image: " + (out ? out->geterror() : OIIO::geterror())));
+  });
+}
+
+ImageComparison compareImages(const std::string& a, const std::string& b, double threshold, const std::string& diff_png) {
+  OIIO::ImageBuf A(a), B(b);
+  for (auto* buf : {&A, &B})
+    if (!buf->init_spec(buf->name(), 0, 0) || !buf->read(0, 0, true, OIIO::TypeDesc::FLOAT))
+      throw InputError(fileMessage(buf->name(), "cannot read image: " + buf->geterror()));
+  if (A.spec().width != B.spec().width || A.spec().height != B.spec().height || A.spec().nchannels != B.spec().nchannels)
+    throw InputError(fileMessage(b, "image size or channels differ from " + a + " (" + std::to_string(A.spec().width) + "x" +
+                                        std::to_string(A.spec().height) + "x" + std::to_string(A.spec().nchannels) + " vs " +
+                                        std::to_string(B.spec().width) + "x" + std::to_string(B.spec().height) + "x" +
+                                        std::to_string(B.spec().nchannels) + ")"));
+  const auto r = OIIO::ImageBufAlgo::compare(A, B, float(threshold), float(threshold));
+  ImageComparison c;
+  c.mean_error = r.meanerror;
+  c.rms_error = r.rms_error;
+  c.max_error = r.maxerror;
+  c.psnr = r.PSNR;
+  c.pixels_over = long(r.nfail);
+  c.pixels = long(A.spec().width) * A.spec().height;
+  c.max_x = r.maxx;
+  c.max_y = r.maxy;
+  if (!diff_png.empty()) {
+    OIIO::ImageBuf D = OIIO::ImageBufAlgo::absdiff(A, B);
+    const float scale = c.max_error > 0 ? float(1.0 / c.max_error) : 1.f;
+    D = OIIO::ImageBufAlgo::mul(D, scale);
+    Image img(D.spec().width, D.spec().height, D.spec().nchannels);
+    D.get_pixels(D.roi(), OIIO::TypeDesc::FLOAT, img.pixels.data());
+    writeImage(diff_png, img, ImageEncoding::Png8Linear);
+  }
+  return c;
+}
+
+}  // namespace slitmap
