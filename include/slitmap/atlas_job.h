@@ -17,6 +17,8 @@ struct AtlasRequest {
   BakeRequest bake;
   int normal_depth = 8;       // 8 or 16 bits for normal maps
   std::string out_dir;
+  std::string texture;        // --texture: base-colour image to use instead of the mesh's own
+  bool texture_flip_v = false;  // --texture-flip-v: sample it at (s, 1 - t)
 };
 
 struct AtlasResult {
@@ -24,6 +26,7 @@ struct AtlasResult {
   AtlasLayout layout;
   BakeOutput bake;
   std::string color_source;
+  std::string texture_used;        // the base-colour image sampled, if any
   std::vector<std::string> files;  // written, in order
 };
 

@@ -41,9 +41,21 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
   // The source texture is needed only by the colour bake.
   Image texture;
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
-  if (want_color && R.map.surface.clean.texture.present() && R.map.surface.clean.has_uv) {
+  if (!req.texture.empty() && !R.map.surface.clean.has_uv)
+    throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
+  if (want_color && (!req.texture.empty() || R.map.surface.clean.texture.present()) && R.map.surface.clean.has_uv) {
     progress.begin("texture");
-    texture = readColorTexture(R.map.surface.clean.texture, req.map.input);
+    TextureRef ref = R.map.surface.clean.texture;
+    if (!req.texture.empty()) ref = TextureRef{req.texture, {}, ""};
+    texture = readColorTexture(ref, req.map.input);
+    if (req.texture_flip_v) {  // rows reversed: sampling (s, t) then reads the source at (s, 1 - t)
+      Image flipped(texture.width, texture.height, texture.channels);
+      for (int y = 0; y < texture.height; ++y)
+        std::copy(texture.at(0, y), texture.at(0, y) + size_t(texture.width) * size_t(texture.channels),
+                  flipped.at(0, texture.height - 1 - y));
+      texture = std::move(flipped);
+    }
+    R.texture_used = ref.path.empty() ? "embedded" : ref.path;
   }
   progress.begin("layout");
   R.layout = layoutAtlas(M, R.map.map, req.layout);
@@ -98,6 +110,7 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"seam_difference", R.bake.seam_difference},
                 {"adjacent_column_difference", R.bake.adjacent_column_difference},
                 {"color_source", R.color_source},
+                {"texture", R.texture_used},
                 {"files", R.files}};
   return j;
 }

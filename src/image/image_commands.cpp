@@ -22,8 +22,8 @@ namespace {
 int cmdAtlas(const std::vector<std::string>& argv) {
   Args a("atlas", argv,
          {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples", "--slit-gap", "--json", "--aspect",
-          "--depth", "--weld", "--component", "--puncture", "--ordering"},
-         {"--quiet"});
+          "--depth", "--weld", "--component", "--puncture", "--ordering", "--texture", "--threads"},
+         {"--quiet", "--texture-flip-v"});
   if (a.help()) {
     std::printf(
         "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
@@ -36,6 +36,9 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --samples S     samples per texel (default 4, deterministic jitter)\n"
         "  --slit-gap PX   open each slit into a gap of PX texels (default 4; 0 = exact layout)\n"
         "  --depth 8|16    bits of the normal maps (default 8)\n"
+        "  --texture FILE  base-colour image to bake from instead of the mesh's own (MTL/glTF)\n"
+        "  --texture-flip-v  sample that image at (s, 1 - t) (v-down UVs)\n"
+        "  --threads T     baking threads (default 2; the images do not depend on it)\n"
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
         "  --json FILE     the report (map report plus \"atlas\")\n"
         "  --quiet         no progress lines\n");
@@ -65,6 +68,11 @@ int cmdAtlas(const std::vector<std::string>& argv) {
   req.bake.bakes = parseBakeList(a.get("--bake", "color"));
   req.bake.samples = a.getInt("--samples", 4);
   req.normal_depth = a.getInt("--depth", 8);
+  req.texture = a.get("--texture");
+  if (!req.texture.empty()) protectInputPath(req.texture);
+  req.texture_flip_v = a.has("--texture-flip-v");
+  req.bake.threads = a.getInt("--threads", 2);
+  if (req.bake.threads < 1 || req.bake.threads > 256) throw InputError("--threads must be between 1 and 256");
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   Progress progress(a.has("--quiet"));
   AtlasResult r = runAtlas(req, progress);
