@@ -114,6 +114,10 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_bench PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
+add_executable(slitmap_bench_atlas tools/bench_atlas.cpp)
+target_link_libraries(slitmap_bench_atlas PRIVATE slitmap_image)
+target_compile_options(slitmap_bench_atlas PRIVATE ${SLITMAP_WARNINGS})
+
 add_executable(slitmap_samples tools/make_samples.cpp)
 target_link_libraries(slitmap_samples PRIVATE slitmap_core OpenImageIO::OpenImageIO)
 target_compile_options(slitmap_samples PRIVATE ${SLITMAP_WARNINGS})

@@ -33,6 +33,7 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
   const bool uv = M.has_halfedge_texcoords2D() && tex && !tex->empty();
   const bool vc = M.has_vertex_colors();
   color_source_ = uv ? "texture" : vc ? "vertex_colors" : "constant";
+  use_texture_ = uv;
   const size_t nv = M.n_vertices();
   normal_.assign(nv, Eigen::Vector3f::Zero());
   tangent_.assign(nv, Eigen::Vector3f::Zero());
@@ -102,26 +103,29 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
   }
 }
 
-void MeshEvaluator::evaluate(int face, const Eigen::Vector3f& w, SurfacePoint& out) const {
+void MeshEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs, SurfacePoint& out) const {
   const auto& fv = face_vertices_[size_t(face)];
   auto lerp = [&](const std::vector<Eigen::Vector3f>& a) {
     return Eigen::Vector3f(w[0] * a[size_t(fv[0])] + w[1] * a[size_t(fv[1])] + w[2] * a[size_t(fv[2])]);
   };
-  out.position = lerp(position_);
-  out.normal_smooth = lerp(normal_).normalized();
-  out.tangent = lerp(tangent_);
-  out.tangent = (out.tangent - out.normal_smooth * out.normal_smooth.dot(out.tangent)).normalized();
-  out.bitangent = lerp(bitangent_);
-  out.bitangent = (out.bitangent - out.normal_smooth * out.normal_smooth.dot(out.bitangent) -
-                   out.tangent * out.tangent.dot(out.bitangent)).normalized();
-  out.normal_detail = face_normal_[size_t(face)];
-  if (color_source_ == "texture") {
+  if (needs & kNeedPosition) out.position = lerp(position_);
+  if (needs & (kNeedSmoothNormal | kNeedFrame)) out.normal_smooth = lerp(normal_).normalized();
+  if (needs & kNeedFrame) {
+    out.tangent = lerp(tangent_);
+    out.tangent = (out.tangent - out.normal_smooth * out.normal_smooth.dot(out.tangent)).normalized();
+    out.bitangent = lerp(bitangent_);
+    out.bitangent = (out.bitangent - out.normal_smooth * out.normal_smooth.dot(out.bitangent) -
+                     out.tangent * out.tangent.dot(out.bitangent)).normalized();
+    out.normal_detail = face_normal_[size_t(face)];
+  }
+  if (!(needs & kNeedColor)) return;
+  if (use_texture_) {
     const auto& t = face_uv_[size_t(face)];
     const Eigen::Vector2f st = w[0] * t[0] + w[1] * t[1] + w[2] * t[2];
     float c[4] = {0, 0, 0, 1};
     sampleBilinear(*texture_, st.x(), st.y(), Wrap::Repeat, Wrap::Repeat, c);
     out.color = Eigen::Vector3f(c[0], c[1], c[2]);
-  } else if (color_source_ == "vertex_colors") {
+  } else if (!color_.empty()) {
     out.color = lerp(color_);
   }
 }
@@ -172,7 +176,10 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
   for (const auto& b : req.bakes)
     kinds.push_back(b == "color" ? Color : b == "normal" ? Normal : b == "normal_object" ? NormalObject
                     : b == "position" ? Position : b == "checker" ? Checker : Scale);
-  const bool need_eval = std::any_of(req.bakes.begin(), req.bakes.end(), [](const std::string& b) { return b != "checker" && b != "scale"; });
+  unsigned needs = 0;
+  for (Kind k : kinds)
+    needs |= k == Color ? kNeedColor : k == Position ? kNeedPosition : k == NormalObject ? kNeedSmoothNormal : k == Normal ? kNeedFrame : 0u;
+  const bool need_eval = needs != 0;
 
   auto band = [&](int row0, int row1) {
     SurfacePoint sp;
@@ -195,7 +202,7 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
             const double w2 = 1.0 - w0 - w1;
             if (w0 < 0 || w1 < 0 || w2 < 0) continue;
             const Eigen::Vector3f w{static_cast<float>(w0), static_cast<float>(w1), static_cast<float>(w2)};
-            if (need_eval) eval.evaluate(f, w, sp);
+            if (need_eval) eval.evaluate(f, w, needs, sp);
             for (size_t b = 0; b < kinds.size(); ++b) {
               float* a = acc[b].at(xw, y);
               switch (kinds[b]) {
@@ -277,13 +284,19 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
     out.dilated_texels += long(filled.size());
     frontier.swap(rest);
   }
-  // The checker is a pattern of the image itself: square cells of about 1/32 of the longer side.
+  // Normal maps are stored encoded, n -> (n + 1) / 2, as they are written.
+  for (size_t b = 0; b < req.bakes.size(); ++b)
+    if (kinds[b] == Normal || kinds[b] == NormalObject)
+      for (auto& v : acc[b].pixels) v = 0.5f * (v + 1.f);
+  // The checker is a pattern of the image itself: square cells of about 1/32 of the longer
+  // side, 10% and 90% grey as displayed (stored linear).
+  const float dark = srgbToLinear(0.1f), light = srgbToLinear(0.9f);
   for (size_t b = 0; b < req.bakes.size(); ++b) {
     if (req.bakes[b] != "checker") continue;
     const int cell = std::max(1, std::max(W, H) / 32);
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
-        const float v = ((x / cell + y / cell) % 2) ? 0.9f : 0.1f;
+        const float v = ((x / cell + y / cell) % 2) ? light : dark;
         float* p = acc[b].at(x, y);
         p[0] = p[1] = p[2] = v;
       }

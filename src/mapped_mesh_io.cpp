@@ -1,5 +1,6 @@
 #include "slitmap/mapped_mesh_io.h"
 
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -12,6 +13,14 @@
 namespace slitmap {
 
 namespace {
+
+// Shortest representation that reads back to the same double (std::to_chars): exact,
+// deterministic, and several times faster than printf("%.17g").
+void putNumber(FILE* f, double x) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, x);
+  std::fwrite(buf, 1, size_t(r.ptr - buf), f);
+}
 
 struct FileCloser {
   void operator()(FILE* f) const { if (f) std::fclose(f); }
@@ -37,7 +46,13 @@ void writeObj(const std::string& tmp, const std::string& path, const TriMesh& M,
   if (!mtllib.empty()) std::fprintf(f.get(), "mtllib %s\n", mtllib.c_str());
   for (auto v : M.vertices()) {
     const auto& p = M.point(v);
-    std::fprintf(f.get(), "v %.17g %.17g %.17g\n", p[0], p[1], p[2]);
+    std::fputs("v ", f.get());
+    putNumber(f.get(), p[0]);
+    std::fputc(' ', f.get());
+    putNumber(f.get(), p[1]);
+    std::fputc(' ', f.get());
+    putNumber(f.get(), p[2]);
+    std::fputc('\n', f.get());
   }
   // One vt per distinct (vertex, uv) pair, in first-use order.
   std::vector<int> vt_of(M.n_halfedges(), -1);
@@ -53,7 +68,11 @@ void writeObj(const std::string& tmp, const std::string& path, const TriMesh& M,
       if (id < 0) {
         id = nvt++;
         list.emplace_back(t, id);
-        std::fprintf(f.get(), "vt %.17g %.17g\n", t.x(), t.y());
+        std::fputs("vt ", f.get());
+        putNumber(f.get(), t.x());
+        std::fputc(' ', f.get());
+        putNumber(f.get(), t.y());
+        std::fputc('\n', f.get());
       }
       vt_of[size_t(h.idx())] = id;
     }

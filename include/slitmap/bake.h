@@ -44,10 +44,13 @@ struct SurfacePoint {
   Eigen::Vector3f bitangent = Eigen::Vector3f::UnitY();      // +V direction
 };
 
+// Which SurfacePoint fields a bake needs (an evaluator may skip the others).
+enum SurfaceNeed : unsigned { kNeedColor = 1, kNeedPosition = 2, kNeedSmoothNormal = 4, kNeedFrame = 8 };
+
 class SurfaceEvaluator {
  public:
   virtual ~SurfaceEvaluator() = default;
-  virtual void evaluate(int face, const Eigen::Vector3f& bary, SurfacePoint& out) const = 0;
+  virtual void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const = 0;
 };
 
 // Evaluates a mesh's own attributes: colour from its base-colour texture through its
@@ -58,7 +61,7 @@ class SurfaceEvaluator {
 class MeshEvaluator : public SurfaceEvaluator {
  public:
   MeshEvaluator(const TriMesh& mesh, const AtlasLayout& layout, const Image* base_color_linear);
-  void evaluate(int face, const Eigen::Vector3f& bary, SurfacePoint& out) const override;
+  void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const override;
   std::string colorSource() const { return color_source_; }
   const std::vector<Eigen::Vector3f>& vertexTangents() const { return tangent_; }
   const std::vector<Eigen::Vector3f>& vertexNormals() const { return normal_; }
@@ -67,6 +70,7 @@ class MeshEvaluator : public SurfaceEvaluator {
   const TriMesh& M_;
   const Image* texture_;
   std::string color_source_;
+  bool use_texture_ = false;
   std::vector<std::array<int, 3>> face_vertices_;
   std::vector<std::array<Eigen::Vector2f, 3>> face_uv_;
   std::vector<Eigen::Vector3f> normal_, tangent_, bitangent_, face_normal_, position_, color_;
@@ -79,7 +83,10 @@ struct BakeRequest {
 };
 
 struct BakeOutput {
-  std::map<std::string, Image> images;  // linear float, row 0 = top (V = 1)
+  // Linear float, row 0 = top (V = 1). normal and normal_object are stored encoded as
+  // (n + 1) / 2 in [0, 1], ready to write; position in mesh units; scale in surface length
+  // per texel.
+  std::map<std::string, Image> images;
   double coverage = 0;                  // texels covered by the chart, before dilation
   long dilated_texels = 0;
   // Mean |first column - last column| of the first bake, and, for scale, the mean

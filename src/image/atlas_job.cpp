@@ -64,7 +64,7 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
   R.color_source = eval.colorSource();
   R.bake = bakeAtlas(M, R.layout, eval, req.bake);
 
-  progress.begin("write");
+  progress.begin("write_images");
   fs::create_directories(req.out_dir, ec);
   if (ec) throw InputError(fileMessage(req.out_dir, "cannot create folder: " + ec.message()));
   for (const auto& name : req.bake.bakes) {
@@ -73,11 +73,7 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
                               : name == "position" || name == "scale" ? ImageEncoding::ExrFloat
                               : name == "checker" ? ImageEncoding::Png8Srgb
                               : req.normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear;
-    Image img = R.bake.images.at(name);
-    if (name == "normal" || name == "normal_object")
-      for (auto& v : img.pixels) v = 0.5f * (v + 1.f);  // [-1, 1] -> [0, 1]
-    if (name == "checker") for (auto& v : img.pixels) v = srgbToLinear(v);
-    writeImage(path, img, enc);
+    writeImage(path, R.bake.images.at(name), enc);
     R.files.push_back(path);
   }
   const std::string mtl = (fs::path(req.out_dir) / "atlas.mtl").string();
@@ -91,6 +87,7 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
     std::fclose(f);
   });
   R.files.push_back(mtl);
+  progress.begin("write_mesh");
   const std::string obj = (fs::path(req.out_dir) / "atlas.obj").string();
   writeMeshWithCornerUV(obj, M, R.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
   R.files.push_back(obj);
