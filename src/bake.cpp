@@ -179,7 +179,11 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
   unsigned needs = 0;
   for (Kind k : kinds)
     needs |= k == Color ? kNeedColor : k == Position ? kNeedPosition : k == NormalObject ? kNeedSmoothNormal : k == Normal ? kNeedFrame : 0u;
-  const bool need_eval = needs != 0;
+  // Colour (and the scale) average over the samples; position and normals are smooth or
+  // piecewise constant and are taken once per texel, at its first covered sample: this
+  // halves the cost of a colour + normal bake.
+  const unsigned sample_needs = needs & kNeedColor, texel_needs = needs & ~unsigned(kNeedColor);
+  auto perSample = [](Kind k) { return k == Color || k == Scale; };
 
   auto band = [&](int row0, int row1) {
     SurfacePoint sp;
@@ -202,18 +206,21 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
             const double w2 = 1.0 - w0 - w1;
             if (w0 < 0 || w1 < 0 || w2 < 0) continue;
             const Eigen::Vector3f w{static_cast<float>(w0), static_cast<float>(w1), static_cast<float>(w2)};
-            if (need_eval) eval.evaluate(f, w, needs, sp);
+            const bool first = count[texel] == 0;
+            const unsigned now = sample_needs | (first ? texel_needs : 0u);
+            if (now) eval.evaluate(f, w, now, sp);
             for (size_t b = 0; b < kinds.size(); ++b) {
+              if (!first && !perSample(kinds[b])) continue;
               float* a = acc[b].at(xw, y);
               switch (kinds[b]) {
                 case Color: a[0] += sp.color.x(); a[1] += sp.color.y(); a[2] += sp.color.z(); break;
-                case Position: a[0] += sp.position.x(); a[1] += sp.position.y(); a[2] += sp.position.z(); break;
-                case NormalObject: a[0] += sp.normal_smooth.x(); a[1] += sp.normal_smooth.y(); a[2] += sp.normal_smooth.z(); break;
+                case Position: a[0] = sp.position.x(); a[1] = sp.position.y(); a[2] = sp.position.z(); break;
+                case NormalObject: a[0] = sp.normal_smooth.x(); a[1] = sp.normal_smooth.y(); a[2] = sp.normal_smooth.z(); break;
                 case Normal:
                   // glTF convention: +X along the tangent (+U), +Y along the bitangent (+V, green up).
-                  a[0] += sp.normal_detail.dot(sp.tangent);
-                  a[1] += sp.normal_detail.dot(sp.bitangent);
-                  a[2] += sp.normal_detail.dot(sp.normal_smooth);
+                  a[0] = sp.normal_detail.dot(sp.tangent);
+                  a[1] = sp.normal_detail.dot(sp.bitangent);
+                  a[2] = sp.normal_detail.dot(sp.normal_smooth);
                   break;
                 case Scale: a[0] += face_scale[size_t(f)]; break;
                 case Checker: break;  // a pattern of the image, set below
@@ -236,8 +243,11 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
     if (count[i] > 0) {
       have[i] = 1;
       ++covered;
-      for (auto& img : acc)
+      for (size_t b = 0; b < acc.size(); ++b) {
+        if (!perSample(kinds[b])) continue;
+        Image& img = acc[b];
         for (int c = 0; c < img.channels; ++c) img.pixels[i * size_t(img.channels) + size_t(c)] /= float(count[i]);
+      }
     }
   out.coverage = double(covered) / double(count.size());
   std::vector<size_t> frontier;

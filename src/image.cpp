@@ -6,7 +6,8 @@
 namespace slitmap {
 
 namespace {
-int wrapIndex(long i, int n, Wrap w) {
+inline int wrapIndex(long i, int n, Wrap w) {
+  if (i >= 0 && i < n) return int(i);  // the common case: no modulo
   if (w == Wrap::Clamp) return int(std::clamp<long>(i, 0, n - 1));
   long r = i % n;
   return int(r < 0 ? r + n : r);
@@ -20,8 +21,12 @@ void sampleBilinear(const Image& img, double s, double t, Wrap ws, Wrap wt, floa
   const int x0 = wrapIndex(long(fx), img.width, ws), x1 = wrapIndex(long(fx) + 1, img.width, ws);
   const int y0 = wrapIndex(long(fy), img.height, wt), y1 = wrapIndex(long(fy) + 1, img.height, wt);
   const float *p00 = img.at(x0, y0), *p10 = img.at(x1, y0), *p01 = img.at(x0, y1), *p11 = img.at(x1, y1);
-  for (int c = 0; c < img.channels; ++c)
-    out[c] = (1 - ay) * ((1 - ax) * p00[c] + ax * p10[c]) + ay * ((1 - ax) * p01[c] + ax * p11[c]);
+  const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+  if (img.channels == 3) {
+    for (int c = 0; c < 3; ++c) out[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
+    return;
+  }
+  for (int c = 0; c < img.channels; ++c) out[c] = w00 * p00[c] + w10 * p10[c] + w01 * p01[c] + w11 * p11[c];
 }
 
 float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }

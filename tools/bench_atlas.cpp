@@ -37,7 +37,7 @@ std::map<std::string, double> runOnce(const std::string& obj, const std::string&
   double map_total = 0;
   for (const auto& [k, v] : p.timings()) {
     t[k] = v;
-    if (k != "texture" && k != "layout" && k != "bake" && k != "write_images" && k != "write_mesh") map_total += v;
+    if (k != "texture" && k != "layout" && k != "bake" && k != "write") map_total += v;
   }
   t["map"] = map_total;
   t["texels"] = double(r.layout.width) * r.layout.height;
@@ -119,17 +119,17 @@ int main(int argc, char** argv) {
     std::fclose(f);
   }
   writeSourceObj(base + ".obj", m, "slitmap_bench_atlas.mtl", "m");
-  std::printf("| triangles | image | texels | map (s) | texture load | layout | bake color+normal | write PNGs | write OBJ | "
-              "atlas beyond map | peak MB | coverage |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| triangles | image | texels | map (s) | texture load | layout | bake color+normal | write PNGs + OBJ (concurrent) | "
+              "atlas beyond map | peak MB | coverage |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (bool square : {true, false}) {
     std::map<std::string, std::vector<double>> runs;
     for (int r = 0; r < repeats; ++r)
       for (const auto& [k, v] : inChild(base + ".obj", base + "_out", size, square)) runs[k].push_back(v);
     auto md = [&](const char* k) { return median(runs[k]); };
-    const double beyond = md("texture") + md("layout") + md("bake") + md("write_images") + md("write_mesh");
-    std::printf("| %zu | %s | %.0f | %.3f | %.3f | %.3f | **%.3f** | %.3f | %.3f | %.3f | %.0f | %.4f |\n", m.triangles.size(),
+    const double beyond = md("texture") + md("layout") + md("bake") + md("write");
+    std::printf("| %zu | %s | %.0f | %.3f | %.3f | %.3f | **%.3f** | %.3f | %.3f | %.0f | %.4f |\n", m.triangles.size(),
                 square ? "4096x4096 (--aspect 1)" : "natural aspect", md("texels"), md("map"), md("texture"), md("layout"),
-                md("bake"), md("write_images"), md("write_mesh"), beyond, md("peak_mb"), md("coverage"));
+                md("bake"), md("write"), beyond, md("peak_mb"), md("coverage"));
     std::fflush(stdout);
   }
   std::printf("(medians of %d runs, each in a fresh process)\n", repeats);

@@ -2,8 +2,9 @@
 //
 // Every texel is covered by S samples at fixed low-discrepancy offsets (the R2 sequence,
 // Roberts 2018): deterministic jitter. Each sample inside a triangle of the atlas layout is
-// evaluated on the surface at its barycentric point; a texel is the mean of its covered
-// samples (colours averaged in linear light). Texels no triangle covers (slit gaps) are
+// evaluated on the surface at its barycentric point; colour (averaged in linear light) and
+// scale are the mean of a texel's covered samples, position and normals are taken at its
+// first covered sample (smooth or piecewise constant: once per texel halves the cost). Texels no triangle covers (slit gaps) are
 // filled by dilation from covered neighbours, each side of a gap from its own side, so
 // bilinear filtering and mip maps never reach a background colour. U wraps (REPEAT): a
 // triangle that crosses the right edge continues at the left, so the first and last

@@ -1,6 +1,7 @@
 #include "slitmap/atlas_job.h"
 
 #include <filesystem>
+#include <future>
 
 #include "slitmap/error.h"
 #include "slitmap/atomic_file.h"
@@ -64,16 +65,18 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
   R.color_source = eval.colorSource();
   R.bake = bakeAtlas(M, R.layout, eval, req.bake);
 
-  progress.begin("write_images");
+  // Images, material and mesh are written concurrently (separate files; each atomically).
+  progress.begin("write");
   fs::create_directories(req.out_dir, ec);
   if (ec) throw InputError(fileMessage(req.out_dir, "cannot create folder: " + ec.message()));
+  std::vector<std::future<void>> jobs;
   for (const auto& name : req.bake.bakes) {
     const std::string path = (fs::path(req.out_dir) / imageFile(name)).string();
-    const ImageEncoding enc = name == "color" ? ImageEncoding::Png8Srgb
+    const ImageEncoding enc = name == "color" || name == "checker" ? ImageEncoding::Png8Srgb
                               : name == "position" || name == "scale" ? ImageEncoding::ExrFloat
-                              : name == "checker" ? ImageEncoding::Png8Srgb
                               : req.normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear;
-    writeImage(path, R.bake.images.at(name), enc);
+    const Image* img = &R.bake.images.at(name);
+    jobs.push_back(std::async(std::launch::async, [path, img, enc] { writeImage(path, *img, enc); }));
     R.files.push_back(path);
   }
   const std::string mtl = (fs::path(req.out_dir) / "atlas.mtl").string();
@@ -87,10 +90,10 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
     std::fclose(f);
   });
   R.files.push_back(mtl);
-  progress.begin("write_mesh");
   const std::string obj = (fs::path(req.out_dir) / "atlas.obj").string();
   writeMeshWithCornerUV(obj, M, R.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
   R.files.push_back(obj);
+  for (auto& j : jobs) j.get();  // rethrows a failed write
   progress.end();
   return R;
 }
