@@ -93,8 +93,10 @@ if(SLITMAP_HAVE_CHOLMOD)
 endif()
 
 # ---- Image module (OpenImageIO): loaded by the CLI only for atlas/diff ----
-add_library(slitmap_image SHARED src/image/image_io.cpp src/image/atlas_job.cpp src/image/image_commands.cpp src/cli/args.cpp)
-target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+add_library(slitmap_image SHARED src/image/image_io.cpp src/image/atlas_job.cpp src/image/gltf_export.cpp
+  src/image/export_job.cpp src/image/image_commands.cpp src/cli/args.cpp)
+target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
+                                    PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -680,7 +680,8 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out) 
       for (size_t i = 0; i < a.count; ++i) {
         double t[4] = {0, 0, 0, 0};
         readElement(a, d, st, i, t);
-        uv[i] = Eigen::Vector2f(float(t[0]), float(t[1]));
+        // glTF's texture origin is the top-left corner; slitmap's (OBJ's) the bottom-left.
+        uv[i] = Eigen::Vector2f(float(t[0]), float(1.0 - t[1]));
       }
       any_uv = true;
     }

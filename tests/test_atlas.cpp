@@ -10,6 +10,7 @@
 #include "slitmap/error.h"
 #include "slitmap/image_io.h"
 #include "test_util.h"
+#include <nlohmann/json.hpp>
 
 using namespace slitmap;
 using namespace slitmap::test;
@@ -258,4 +259,87 @@ TEST(Atlas, GoldenImages) {
     const ImageComparison c = compareImages((dir / made).string(), golden + gold, 0.0079);
     EXPECT_LT(c.mean_error, 1e-3) << made;
   }
+}
+
+namespace {
+// Runs the Khronos glTF-Validator (tools/clients) on a file: 0 errors and 0 warnings.
+void expectValidGltf(const std::string& file) {
+  const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/validate.mjs " + file + " > " + file +
+                          ".validator.json 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(rc, 0) << readBytes(file + ".validator.json");
+  EXPECT_NE(readBytes(file + ".validator.json").find("\"errors\":0,\"warnings\":0"), std::string::npos)
+      << readBytes(file + ".validator.json");
+}
+}  // namespace
+
+TEST(Export, GlbAndGltfPassTheKhronosValidator) {
+  auto dir = tempDir("export");
+  RunResult r = runCli("export " + sample("face_shell.obj") + " -o " + (dir / "face.glb").string() + " --size 512 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expectValidGltf((dir / "face.glb").string());
+  RunResult g = runCli("export " + sample("planar_three_holes.obj") + " -o " + (dir / "planar.gltf").string() + " --size 256 --quiet");
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  expectValidGltf((dir / "planar.gltf").string());
+  for (const char* f : {"planar.bin", "planar_color.png", "planar_normal.png"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // Layout of the GLB: read back with slitmap's own reader.
+  SourceMesh back = readMesh((dir / "face.glb").string());
+  EXPECT_FALSE(back.corner_uv.empty());
+  EXPECT_FALSE(back.base_color.bytes.empty());
+  EXPECT_EQ(back.base_color.mime, "image/png");
+}
+
+TEST(Export, CorpusGlbsPassTheValidator) {
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  auto dir = tempDir("export_corpus");
+  for (const char* f : {"stanford_bun_zipper.ply", "nefertiti_textured.glb", "ycb_banana/textured_simple_reoriented.obj",
+                        "meshlab_many_small_holes.ply", "fertility.off"}) {
+    const std::string out = (dir / (std::to_string(std::hash<std::string>{}(f)) + ".glb")).string();
+    RunResult r = runCli("export " + corpus(f) + " -o " + out + " --size 512 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << f << ": " << r.err;
+    expectValidGltf(out);
+  }
+}
+
+TEST(Export, RoundTripRebakesTheSameAtlas) {
+  // slitmap reads its own GLB back (welding the seam duplicates) and bakes the atlas again
+  // from the embedded texture: the same surface and layout, and with one sample per texel
+  // every texel centre lands on the centre of the same texel of the embedded atlas, so the
+  // new atlas is identical (measured: max error 0). Allowed: 1/255 for float32 rounding.
+  auto dir = tempDir("export_rt");
+  ASSERT_EQ(runCli("atlas " + sample("face_shell.obj") + " -o " + (dir / "a").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
+  ASSERT_EQ(runCli("export " + sample("face_shell.obj") + " -o " + (dir / "m.glb").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
+  RunResult again = runCli("atlas " + (dir / "m.glb").string() + " -o " + (dir / "b").string() + " --size 512 --slit-gap 0 --samples 1 --quiet");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const ImageComparison c = compareImages((dir / "a" / "color.png").string(), (dir / "b" / "color.png").string(), 0.1);
+  std::printf("GLB round trip: mean %.5f max %.4f psnr %.2f dB\n", c.mean_error, c.max_error, c.psnr);
+  EXPECT_LE(c.max_error, 1.0 / 255 + 1e-6);
+}
+
+TEST(Export, BadInputs) {
+  auto dir = tempDir("export_bad");
+  const std::string m = sample("planar_three_holes.obj");
+  struct Bad { std::string args, needle; };
+  for (const Bad& b : {Bad{"-o " + (dir / "x.glb").string() + " --surface limit", "quad remesh"},
+                       Bad{"-o " + (dir / "x.glb").string() + " --bake color,position", "color and normal only"},
+                       Bad{"-o " + (dir / "x.glb").string() + " --bake sparkle", "unknown bake"},
+                       Bad{"-o " + (dir / "nodir" / "x.glb").string(), "folder does not exist"},
+                       Bad{"-o " + (dir / "x.obj").string(), ".glb or .gltf"}}) {
+    RunResult r = runCli("export " + m + " --quiet " + b.args);
+    EXPECT_EQ(r.exit_code, 2) << b.args << ": " << r.err;
+    EXPECT_NE(r.err.find(b.needle), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "x.glb"));
+}
+
+TEST(Run, MainJobWritesEveryStage) {
+  auto dir = tempDir("run");
+  RunResult r = runCli("run " + sample("face_shell.obj") + " -o " + (dir / "out").string() + " --size 512");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"map.obj", "model.glb", "report.json", "atlas/atlas.obj", "atlas/color.png", "atlas/normal.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  EXPECT_NE(r.err.find("bake"), std::string::npos);  // progress lines per stage
+  auto j = nlohmann::json::parse(readBytes(dir / "out" / "report.json"));
+  for (const char* k : {"boundaries", "fingerprint", "quality", "atlas", "gltf", "timing_s"}) EXPECT_TRUE(j.contains(k)) << k;
+  expectValidGltf((dir / "out" / "model.glb").string());
 }

@@ -20,13 +20,22 @@ for p in "${PKGS[@]}"; do
   fi
 done
 
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PKGS[@]} packages already installed"
-  exit 0
+else
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "setup: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# glTF test clients (npm registry): the Khronos glTF-Validator, pinned in package-lock.json.
+cd "$(dirname "$0")/clients"
+if [ ! -d node_modules/gltf-validator ]; then
+  echo "setup: npm ci in tools/clients"
+  npm ci --no-audit --no-fund --loglevel=error
+fi
 echo "setup: done"

@@ -28,6 +28,7 @@ struct AtlasResult {
   std::string color_source;
   std::string texture_used;        // the base-colour image sampled, if any
   std::vector<std::string> files;  // written, in order
+  std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake
 };
 
 // Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake
@@ -35,6 +36,12 @@ struct AtlasResult {
 // scale.exr 32-bit float; checker.png). Everything that can fail on input is checked
 // before the first file is written.
 AtlasResult runAtlas(const AtlasRequest& request, Progress& progress);
+
+// The parts of runAtlas: checks of the output folder, the computation (writes nothing),
+// and the files.
+void checkAtlasOutput(const std::string& out_dir);
+AtlasResult computeAtlas(const AtlasRequest& request, Progress& progress);
+void writeAtlasFiles(const AtlasRequest& request, AtlasResult& result, Progress& progress);
 
 nlohmann::json atlasReport(const AtlasResult& result, const Progress& progress);
 

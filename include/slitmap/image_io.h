@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "slitmap/image.h"
 #include "slitmap/mesh_io.h"
@@ -20,6 +21,9 @@ enum class ImageEncoding { Png8Srgb, Png8Linear, Png16Linear, ExrFloat };
 
 // Writes atomically. Linear float in; PNG values are clamped to [0, 1].
 void writeImage(const std::string& path, const Image& image, ImageEncoding encoding);
+
+// Encodes a PNG in memory (for embedding in GLB).
+std::vector<unsigned char> encodePng(const Image& image, ImageEncoding encoding);
 
 struct ImageComparison {
   double mean_error = 0, rms_error = 0, max_error = 0, psnr = 0;

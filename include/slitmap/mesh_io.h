@@ -25,7 +25,8 @@ struct SourceMesh {
   std::string format;  // "obj", "ply", "off", "stl", "gltf", "glb"
   std::vector<Eigen::Vector3d> positions;
   std::vector<std::array<int, 3>> triangles;
-  // One UV triple per triangle (the corners' source UVs), or empty.
+  // One UV triple per triangle (the corners' source UVs), or empty. Always in slitmap's
+  // convention: origin at the image's bottom-left (glTF's top-left UVs are flipped on read).
   std::vector<std::array<Eigen::Vector2f, 3>> corner_uv;
   // One RGBA colour in 0..1 per position, or empty.
   std::vector<Eigen::Vector4f> vertex_colors;

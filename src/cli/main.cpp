@@ -26,6 +26,8 @@ const char* kUsage =
     "  map MESH -o OUT parallel or circular slit map, written as per-corner UVs\n"
     "  atlas MESH -o D single-chart texture atlas: bakes on the slit rectangle\n"
     "  diff A B        image comparison for baked-atlas tests\n"
+    "  export MESH -o M.glb  glTF 2.0 with the baked atlas textures embedded\n"
+    "  run MESH -o D   the main job: map, atlas, glTF and one report\n"
     "  generate KIND   procedural meshes (samples, tests, benchmarks)\n";
 
 // Runs an image command from libslitmap_image.so, found next to this executable.
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return slitmap::cli::cmdInfo(args);
     if (cmd == "map") return slitmap::cli::cmdMap(args);
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
-    if (cmd == "atlas" || cmd == "diff") return runImageCommand(cmd, args);
+    if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run") return runImageCommand(cmd, args);
     std::fprintf(stderr, "slitmap: unknown command '%s' (try slitmap --help)\n", cmd.c_str());
     return 2;
   } catch (const slitmap::InputError& e) {

@@ -21,14 +21,17 @@ std::string imageFile(const std::string& bake) {
 
 }  // namespace
 
-AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
-  AtlasResult R;
+void checkAtlasOutput(const std::string& out_dir) {
   std::error_code ec;
-  if (req.out_dir.empty()) throw InputError("atlas: -o OUT_DIR is required");
-  if (fs::exists(req.out_dir, ec) && !fs::is_directory(req.out_dir, ec))
-    throw InputError(fileMessage(req.out_dir, "output exists and is not a folder"));
-  if (!fs::exists(fs::absolute(req.out_dir).parent_path(), ec))
-    throw InputError(fileMessage(req.out_dir, "parent folder does not exist"));
+  if (out_dir.empty()) throw InputError("atlas: -o OUT_DIR is required");
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+    throw InputError(fileMessage(out_dir, "output exists and is not a folder"));
+  if (!fs::exists(fs::absolute(out_dir).parent_path(), ec))
+    throw InputError(fileMessage(out_dir, "parent folder does not exist"));
+}
+
+AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
+  AtlasResult R;
   if (req.normal_depth != 8 && req.normal_depth != 16) throw InputError("--depth must be 8 or 16");
   if (req.bake.samples < 1 || req.bake.samples > 64) throw InputError("--samples must be between 1 and 64");
   if (req.layout.size < 16 || req.layout.size > 16384)
@@ -64,7 +67,22 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
   MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
   R.color_source = eval.colorSource();
   R.bake = bakeAtlas(M, R.layout, eval, req.bake);
+  R.vertex_normals = eval.vertexNormals();
+  R.vertex_tangents = eval.vertexTangents();
+  return R;
+}
 
+AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
+  checkAtlasOutput(req.out_dir);
+  AtlasResult R = computeAtlas(req, progress);
+  writeAtlasFiles(req, R, progress);
+  return R;
+}
+
+void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress) {
+  std::error_code ec;
+  const TriMesh& M = R.map.surface.clean.mesh;
+  const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
   // Images, material and mesh are written concurrently (separate files; each atomically).
   progress.begin("write");
   fs::create_directories(req.out_dir, ec);
@@ -95,7 +113,6 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
   R.files.push_back(obj);
   for (auto& j : jobs) j.get();  // rethrows a failed write
   progress.end();
-  return R;
 }
 
 nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {

@@ -3,12 +3,16 @@
 // by the commands that read or write images, not by `map` or `info`. Errors are reported
 // here (the exception types of this library are its own) and turned into exit codes.
 #include <cstdio>
+#include <set>
 #include <new>
 #include <string>
 #include <vector>
 
 #include "../cli/args.h"
 #include "slitmap/atlas_job.h"
+#include "slitmap/export_job.h"
+#include "slitmap/mapped_mesh_io.h"
+#include <filesystem>
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
 #include "slitmap/image_io.h"
@@ -19,11 +23,44 @@ using slitmap::cli::Args;
 
 namespace {
 
+const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
+                                            "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
+                                            "--puncture", "--ordering", "--texture", "--threads", "--surface"};
+
+// Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
+void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes) {
+  if (a.positional().size() != 1) throw InputError("expected exactly one mesh file");
+  req.map.input = a.positional()[0];
+  protectInputPath(req.map.input);
+  req.map.clean.weld_eps = a.getDouble("--weld", 0.0);
+  if (req.map.clean.weld_eps < 0) throw InputError("--weld must be >= 0");
+  req.map.clean.component = a.getInt("--component", -1);
+  req.map.map.outer = a.getInt("--outer", 0);
+  req.map.map.inner = a.getInt("--inner", 1);
+  req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  for (const auto& p : a.all("--puncture")) {
+    double x, y, z;
+    char c1, c2;
+    if (std::sscanf(p.c_str(), "%lf%c%lf%c%lf", &x, &c1, &y, &c2, &z) != 5 || c1 != ',' || c2 != ',')
+      throw InputError("--puncture expects X,Y,Z, got '" + p + "'");
+    req.map.topology.punctures.emplace_back(x, y, z);
+  }
+  req.layout.size = a.getInt("--size", 2048);
+  req.layout.square = a.has("--aspect");
+  if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
+  req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
+  req.bake.bakes = parseBakeList(a.get("--bake", default_bakes));
+  req.bake.samples = a.getInt("--samples", 4);
+  req.normal_depth = a.getInt("--depth", 8);
+  req.texture = a.get("--texture");
+  if (!req.texture.empty()) protectInputPath(req.texture);
+  req.texture_flip_v = a.has("--texture-flip-v");
+  req.bake.threads = a.getInt("--threads", 2);
+  if (req.bake.threads < 1 || req.bake.threads > 256) throw InputError("--threads must be between 1 and 256");
+}
+
 int cmdAtlas(const std::vector<std::string>& argv) {
-  Args a("atlas", argv,
-         {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples", "--slit-gap", "--json", "--aspect",
-          "--depth", "--weld", "--component", "--puncture", "--ordering", "--texture", "--threads"},
-         {"--quiet", "--texture-flip-v"});
+  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
   if (a.help()) {
     std::printf(
         "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
@@ -44,35 +81,9 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --quiet         no progress lines\n");
     return 0;
   }
-  if (a.positional().size() != 1) throw InputError("atlas: expected exactly one mesh file");
   AtlasRequest req;
-  req.map.input = a.positional()[0];
-  protectInputPath(req.map.input);
+  readAtlasFlags(a, req, "color");
   req.out_dir = a.has("-o") ? a.get("-o") : a.get("--output");
-  req.map.clean.weld_eps = a.getDouble("--weld", 0.0);
-  req.map.clean.component = a.getInt("--component", -1);
-  req.map.map.outer = a.getInt("--outer", 0);
-  req.map.map.inner = a.getInt("--inner", 1);
-  req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
-  for (const auto& p : a.all("--puncture")) {
-    double x, y, z;
-    char c1, c2;
-    if (std::sscanf(p.c_str(), "%lf%c%lf%c%lf", &x, &c1, &y, &c2, &z) != 5 || c1 != ',' || c2 != ',')
-      throw InputError("--puncture expects X,Y,Z, got '" + p + "'");
-    req.map.topology.punctures.emplace_back(x, y, z);
-  }
-  req.layout.size = a.getInt("--size", 2048);
-  req.layout.square = a.has("--aspect");
-  if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
-  req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
-  req.bake.bakes = parseBakeList(a.get("--bake", "color"));
-  req.bake.samples = a.getInt("--samples", 4);
-  req.normal_depth = a.getInt("--depth", 8);
-  req.texture = a.get("--texture");
-  if (!req.texture.empty()) protectInputPath(req.texture);
-  req.texture_flip_v = a.has("--texture-flip-v");
-  req.bake.threads = a.getInt("--threads", 2);
-  if (req.bake.threads < 1 || req.bake.threads > 256) throw InputError("--threads must be between 1 and 256");
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   Progress progress(a.has("--quiet"));
   AtlasResult r = runAtlas(req, progress);
@@ -80,6 +91,78 @@ int cmdAtlas(const std::vector<std::string>& argv) {
               100 * r.bake.coverage, r.color_source.c_str(), r.files.size(), req.out_dir.c_str());
   std::fputs(mapSummary(r.map).c_str(), stdout);
   if (a.has("--json")) writeJson(a.get("--json"), atlasReport(r, progress));
+  return 0;
+}
+
+int cmdExport(const std::vector<std::string>& argv) {
+  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
+  if (a.help()) {
+    std::printf(
+        "usage: slitmap export MESH -o MODEL.glb|MODEL.gltf [options]\n\n"
+        "Maps MESH, bakes colour and normal into the slit atlas and writes glTF 2.0: POSITION,\n"
+        "NORMAL, TANGENT, TEXCOORD_0, indices, a metallic-roughness material with the baked\n"
+        "textures (embedded PNGs in .glb; .gltf writes .bin and PNGs beside it), sampler wrapS\n"
+        "REPEAT, wrapT CLAMP_TO_EDGE.\n\n"
+        "  --surface S     original (default); quad and limit need the quad/cage stage\n"
+        "  --bake LIST     color,normal (default both)\n"
+        "  --size N --aspect 1 --samples S --slit-gap PX --depth 8|16 --texture F --texture-flip-v\n"
+        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O --threads T\n"
+        "                  as for atlas and map\n"
+        "  --json FILE     the report (atlas report plus \"gltf\")\n");
+    return 0;
+  }
+  ExportRequest req;
+  readAtlasFlags(a, req.atlas, "color,normal");
+  req.surface = a.get("--surface", "original");
+  req.output = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  Progress progress(a.has("--quiet"));
+  ExportResult r = runExport(req, progress);
+  std::printf("%s: %zu vertices, %zu triangles, %s indices, %zu bytes; atlas %dx%d\n", req.output.c_str(), r.gltf.vertices,
+              r.gltf.triangles, r.gltf.index32 ? "32-bit" : "16-bit", r.gltf.bytes, r.atlas.layout.width, r.atlas.layout.height);
+  if (a.has("--json")) writeJson(a.get("--json"), exportReport(r, progress));
+  return 0;
+}
+
+int cmdRun(const std::vector<std::string>& argv) {
+  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
+  if (a.help()) {
+    std::printf(
+        "usage: slitmap run MESH -o OUT_DIR [options]\n\n"
+        "The main job: slit map (OUT_DIR/map.obj), atlas with colour and normal bakes\n"
+        "(OUT_DIR/atlas/), glTF of the original surface (OUT_DIR/model.glb) and one report of\n"
+        "every stage (OUT_DIR/report.json), with a progress line per stage and a summary.\n"
+        "The quad remesh, cage and limit surface stages come with the next version.\n"
+        "Options: those of atlas (default --bake color,normal).\n");
+    return 0;
+  }
+  AtlasRequest req;
+  readAtlasFlags(a, req, "color,normal");
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  req.out_dir = (std::filesystem::path(out) / "atlas").string();
+  checkAtlasOutput(out);
+  Progress progress(a.has("--quiet"));
+  progress.note("run: map + atlas + glTF of " + req.map.input);
+  AtlasResult r = computeAtlas(req, progress);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError(fileMessage(out, "cannot create folder: " + ec.message()));
+  progress.begin("write_map");
+  writeMeshWithCornerUV((std::filesystem::path(out) / "map.obj").string(), r.map.surface.clean.mesh, r.map.uv,
+                        "parallel slit map of " + req.map.input);
+  writeAtlasFiles(req, r, progress);
+  progress.begin("gltf");
+  const GltfStats g = writeAtlasGltf((std::filesystem::path(out) / "model.glb").string(), r, req.normal_depth);
+  progress.end();
+  nlohmann::json j = atlasReport(r, progress);
+  j["gltf"] = {{"file", (std::filesystem::path(out) / "model.glb").string()}, {"vertices", g.vertices},
+               {"triangles", g.triangles}, {"index_bits", g.index32 ? 32 : 16}, {"bytes", g.bytes}};
+  j["stages_not_run"] = {"quad", "cage", "limit", "limit_gltf"};
+  writeJson((std::filesystem::path(out) / "report.json").string(), j);
+  std::printf("run: log rho %.6g, %zu loops, flipped %ld; atlas %dx%d coverage %.4f%%; model.glb %zu triangles, %zu bytes; "
+              "%.2f s, %s\n",
+              r.map.map.log_rho, r.map.surface.topology.loops.size(), r.map.quality.flipped_triangles, r.layout.width,
+              r.layout.height, 100 * r.bake.coverage, g.triangles, g.bytes, progress.elapsed(), out.c_str());
   return 0;
 }
 
@@ -114,6 +197,8 @@ extern "C" int slitmap_image_command(const char* command, int argc, const char* 
   try {
     if (cmd == "atlas") return cmdAtlas(args);
     if (cmd == "diff") return cmdDiff(args);
+    if (cmd == "export") return cmdExport(args);
+    if (cmd == "run") return cmdRun(args);
     std::fprintf(stderr, "slitmap: unknown image command '%s'\n", command);
     return 2;
   } catch (const InputError& e) {

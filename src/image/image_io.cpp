@@ -84,45 +84,61 @@ Image readImageRaw(const std::string& path) {
   return readWith(OIIO::ImageInput::open(path), path);
 }
 
+namespace {
+
+// Opens `out` on name (with an optional in-memory proxy) and writes img in the encoding.
+void encodeTo(const std::string& name, OIIO::Filesystem::IOProxy* proxy, const Image& img, ImageEncoding enc,
+              const std::string& what) {
+  const bool exr = enc == ImageEncoding::ExrFloat;
+  const bool sixteen = enc == ImageEncoding::Png16Linear;
+  const OIIO::TypeDesc type = exr ? OIIO::TypeDesc::FLOAT : sixteen ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
+  OIIO::ImageSpec spec(img.width, img.height, img.channels, type);
+  if (enc == ImageEncoding::Png8Srgb) spec.attribute("oiio:ColorSpace", "sRGB");
+  else if (!exr) spec.attribute("oiio:ColorSpace", "Linear");
+  if (!exr) spec.attribute("png:compressionLevel", 1);  // measured: level 1 writes 4096^2 3x faster than 6
+  if (exr) spec.attribute("compression", "zip");
+  auto out = OIIO::ImageOutput::create(exr ? "openexr" : "png");
+  if (out && proxy) out->set_ioproxy(proxy);
+  if (!out || !out->open(name, spec))
+    throw InputError(fileMessage(what, "cannot write image: " + (out ? out->geterror() : OIIO::geterror())));
+  bool ok;
+  const size_t n = img.pixels.size();
+  if (exr) ok = out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data());
+  else if (sixteen) {
+    std::vector<uint16_t> px(n);
+    for (size_t i = 0; i < n; ++i) px[i] = uint16_t(std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * 65535.f));
+    ok = out->write_image(OIIO::TypeDesc::UINT16, px.data());
+  } else {
+    // 8-bit through a 4096-entry table (the sRGB curve is smooth enough that the table
+    // picks the same byte as the exact formula except at a few rounding ties).
+    static const auto table = [] {
+      std::array<std::array<uint8_t, 4097>, 2> t{};
+      for (int i = 0; i <= 4096; ++i) {
+        const float v = float(i) / 4096.f;
+        t[0][size_t(i)] = uint8_t(std::lround(v * 255.f));
+        t[1][size_t(i)] = uint8_t(std::lround(linearToSrgb(v) * 255.f));
+      }
+      return t;
+    }();
+    const auto& lut = table[enc == ImageEncoding::Png8Srgb ? 1 : 0];
+    std::vector<uint8_t> px(n);
+    for (size_t i = 0; i < n; ++i) px[i] = lut[size_t(std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * 4096.f))];
+    ok = out->write_image(OIIO::TypeDesc::UINT8, px.data());
+  }
+  if (!ok || !out->close()) throw InputError(fileMessage(what, "cannot write image: " + out->geterror()));
+}
+
+}  // namespace
+
 void writeImage(const std::string& path, const Image& img, ImageEncoding enc) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    const bool exr = enc == ImageEncoding::ExrFloat;
-    const bool sixteen = enc == ImageEncoding::Png16Linear;
-    const OIIO::TypeDesc type = exr ? OIIO::TypeDesc::FLOAT : sixteen ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
-    OIIO::ImageSpec spec(img.width, img.height, img.channels, type);
-    if (enc == ImageEncoding::Png8Srgb) spec.attribute("oiio:ColorSpace", "sRGB");
-    else if (!exr) spec.attribute("oiio:ColorSpace", "Linear");
-    if (!exr) spec.attribute("png:compressionLevel", 1);  // measured: level 1 writes 4096^2 3x faster than 6
-    if (exr) spec.attribute("compression", "zip");
-    auto out = OIIO::ImageOutput::create(exr ? "openexr" : "png");
-    if (!out || !out->open(tmp, spec))
-      throw InputError(fileMessage(path, "cannot write image: " + (out ? out->geterror() : OIIO::geterror())));
-    bool ok;
-    const size_t n = img.pixels.size();
-    if (exr) ok = out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data());
-    else if (sixteen) {
-      std::vector<uint16_t> px(n);
-      for (size_t i = 0; i < n; ++i) px[i] = uint16_t(std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * 65535.f));
-      ok = out->write_image(OIIO::TypeDesc::UINT16, px.data());
-    } else {
-      // 8-bit through a 4096-entry table (the sRGB curve is smooth enough that the table
-      // picks the same byte as the exact formula except at a few rounding ties).
-      static const auto table = [] {
-        std::array<std::array<uint8_t, 4097>, 2> t{};
-        for (int i = 0; i <= 4096; ++i) {
-          const float v = float(i) / 4096.f;
-          t[0][size_t(i)] = uint8_t(std::lround(v * 255.f));
-          t[1][size_t(i)] = uint8_t(std::lround(linearToSrgb(v) * 255.f));
-        }
-        return t;
-      }();
-      const auto& lut = table[enc == ImageEncoding::Png8Srgb ? 1 : 0];
-      std::vector<uint8_t> px(n);
-      for (size_t i = 0; i < n; ++i) px[i] = lut[size_t(std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * 4096.f))];
-      ok = out->write_image(OIIO::TypeDesc::UINT8, px.data());
-    }
-    if (!ok || !out->close()) throw InputError(fileMessage(path, "cannot write image: " + out->geterror()));
-  });
+  writeAtomically(path, [&](const std::string& tmp) { encodeTo(tmp, nullptr, img, enc, path); });
+}
+
+std::vector<unsigned char> encodePng(const Image& img, ImageEncoding enc) {
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput vec(bytes);
+  encodeTo("memory.png", &vec, img, enc, "in-memory PNG");
+  return bytes;
 }
 
 ImageComparison compareImages(const std::string& a, const std::string& b, double threshold, const std::string& diff_png) {
