@@ -343,3 +343,39 @@ TEST(Run, MainJobWritesEveryStage) {
   for (const char* k : {"boundaries", "fingerprint", "quality", "atlas", "gltf", "timing_s"}) EXPECT_TRUE(j.contains(k)) << k;
   expectValidGltf((dir / "out" / "model.glb").string());
 }
+
+TEST(Export, RendersTexturedInThreeJs) {
+  // three.js GLTFLoader in headless Chromium renders the exported GLB; the screenshot is
+  // compared with a golden (tests/golden/render_face_shell_512.png, made by
+  // tools/regenerate_goldens.sh) with `slitmap diff`: at most 1% of pixels may differ by
+  // more than 0.25 (rasterization of edges), and the object must cover the expected pixels
+  // and show the texture (not blank, not black, not a flat colour).
+  auto dir = tempDir("render");
+  const std::string glb = (dir / "face.glb").string(), png = (dir / "shot.png").string();
+  ASSERT_EQ(runCli("export " + sample("face_shell.obj") + " -o " + glb + " --size 1024 --quiet").exit_code, 0);
+  const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/render.mjs " + glb + " " + png +
+                          " 512 > " + png + ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << readBytes(png + ".log");
+  const std::string golden = std::string(SLITMAP_SOURCE_DIR) + "/tests/golden/render_face_shell_512.png";
+  RunResult d = runCli("diff " + png + " " + golden + " --fail-above 0.25 --max-fraction 0.01 -o " + (dir / "d.png").string());
+  EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
+  const Image shot = readImageRaw(png);
+  long object = 0;
+  double sum = 0, sum2 = 0;
+  for (int y = 0; y < shot.height; ++y)
+    for (int x = 0; x < shot.width; ++x) {
+      const float* p = shot.at(x, y);
+      const double lum = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+      if (lum < 0.02) continue;  // background (black)
+      ++object;
+      sum += lum;
+      sum2 += lum * lum;
+    }
+  const double frac = double(object) / (double(shot.width) * shot.height);
+  const double mean = sum / std::max(1L, object), sd = std::sqrt(std::max(0.0, sum2 / std::max(1L, object) - mean * mean));
+  std::printf("render: object covers %.1f%% of the frame, mean luminance %.3f, sd %.3f\n", 100 * frac, mean, sd);
+  EXPECT_GT(frac, 0.20);  // measured 29.5%: the face fills the frame's middle
+  EXPECT_LT(frac, 0.60);
+  EXPECT_GT(mean, 0.2);   // lit, not black
+  EXPECT_GT(sd, 0.04);    // the grid of the texture, not a flat colour
+}

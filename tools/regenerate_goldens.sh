@@ -12,5 +12,8 @@ cp "$tmp/face/color.png" tests/golden/face_shell_color_256.png
 cp "$tmp/face/normal.png" tests/golden/face_shell_normal_256.png
 cp "$tmp/face/checker.png" tests/golden/face_shell_checker_256.png
 cp "$tmp/planar/normal_object.png" tests/golden/planar_three_holes_normal_object_256.png
+# The render golden: three.js in headless Chromium (tools/clients/render.mjs).
+"$BIN" export samples/face_shell.obj -o "$tmp/face.glb" --size 1024 --quiet
+node tools/clients/render.mjs "$tmp/face.glb" tests/golden/render_face_shell_512.png 512
 rm -rf "$tmp"
 echo "goldens written to tests/golden/"

@@ -7,6 +7,7 @@ PKGS=(
   build-essential cmake pkg-config
   libeigen3-dev libopenmesh-dev libosd-dev libtinygltf-dev libopenimageio-dev
   libsuitesparse-dev libopenblas0-pthread nlohmann-json3-dev openimageio-tools
+  chromium
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
@@ -32,9 +33,10 @@ else
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# glTF test clients (npm registry): the Khronos glTF-Validator, pinned in package-lock.json.
+# glTF test clients (npm registry, pinned in package-lock.json): the Khronos glTF-Validator,
+# and three.js + playwright-core driving Debian's chromium for the render check.
 cd "$(dirname "$0")/clients"
-if [ ! -d node_modules/gltf-validator ]; then
+if [ ! -d node_modules/gltf-validator ] || [ ! -d node_modules/three ] || [ ! -d node_modules/playwright-core ]; then
   echo "setup: npm ci in tools/clients"
   npm ci --no-audit --no-fund --loglevel=error
 fi

@@ -167,26 +167,29 @@ int cmdRun(const std::vector<std::string>& argv) {
 }
 
 int cmdDiff(const std::vector<std::string>& argv) {
-  Args a("diff", argv, {"--fail-above", "-o", "--output"}, {});
+  Args a("diff", argv, {"--fail-above", "--max-fraction", "-o", "--output"}, {});
   if (a.help()) {
     std::printf(
         "usage: slitmap diff A B [--fail-above T] [-o DIFF.png]\n\n"
         "Compares two images with OpenImageIO (per-channel absolute error of values in [0,1]):\n"
         "prints mean, RMS and max error, PSNR and the pixels over T. Exit code 1 when any pixel\n"
         "differs by more than T (default 0: any difference), 2 when an image cannot be read or\n"
-        "the sizes differ. -o writes |A - B| scaled so the largest difference is white.\n");
+        "the sizes differ. --max-fraction F tolerates up to that fraction of pixels over T\n"
+        "(render tests: edge pixels). -o writes |A - B| scaled so the largest difference is white.\n");
     return 0;
   }
   if (a.positional().size() != 2) throw InputError("diff: expected two images");
   const double t = a.getDouble("--fail-above", 0.0);
   if (t < 0) throw InputError("--fail-above must be >= 0");
+  const double max_fraction = a.getDouble("--max-fraction", 0.0);
+  if (max_fraction < 0 || max_fraction > 1) throw InputError("--max-fraction must be between 0 and 1");
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   for (const auto& p : a.positional()) protectInputPath(p);
   if (!out.empty()) checkOutputPath(out);
   const ImageComparison c = compareImages(a.positional()[0], a.positional()[1], t, out);
   std::printf("mean %.6g  rms %.6g  max %.6g at (%d, %d)  psnr %.2f dB  over %.6g: %ld of %ld pixels\n", c.mean_error,
               c.rms_error, c.max_error, c.max_x, c.max_y, c.psnr, t, c.pixels_over, c.pixels);
-  return c.pixels_over > 0 ? 1 : 0;
+  return double(c.pixels_over) > max_fraction * double(c.pixels) ? 1 : 0;
 }
 
 }  // namespace
