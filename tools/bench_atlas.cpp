@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "slitmap/atlas_job.h"
+#include "slitmap/export_job.h"
 #include "slitmap/generate.h"
 #include "slitmap/image_io.h"
 
@@ -46,14 +47,31 @@ std::map<std::string, double> runOnce(const std::string& obj, const std::string&
   return t;
 }
 
-std::map<std::string, double> inChild(const std::string& obj, const std::string& out, int size, bool square) {
+// The glTF stage: export with two 4096^2 textures; time of the GLB writing (PNG encoding
+// in memory included) beyond the bakes.
+std::map<std::string, double> exportOnce(const std::string& obj, const std::string& glb, int size) {
+  ExportRequest req;
+  req.atlas.map.input = obj;
+  req.atlas.layout.size = size;
+  req.atlas.layout.square = true;
+  req.atlas.bake.bakes = {"color", "normal"};
+  req.output = glb;
+  Progress p(true);
+  ExportResult r = runExport(req, p);
+  std::map<std::string, double> t;
+  for (const auto& [k, v] : p.timings()) t[k] = v;
+  t["glb_bytes"] = double(r.gltf.bytes);
+  return t;
+}
+
+std::map<std::string, double> inChild(const std::string& obj, const std::string& out, int size, bool square, bool export_glb = false) {
   int fd[2];
   if (pipe(fd) != 0) return {};
   if (fork() == 0) {
     close(fd[0]);
     std::ostringstream ss;
     ss.precision(17);
-    for (const auto& [k, v] : runOnce(obj, out, size, square)) ss << k << " " << v << "\n";
+    for (const auto& [k, v] : export_glb ? exportOnce(obj, out, size) : runOnce(obj, out, size, square)) ss << k << " " << v << "\n";
     const std::string s = ss.str();
     if (write(fd[1], s.data(), s.size()) < 0) _exit(1);
     _exit(0);
@@ -131,6 +149,14 @@ int main(int argc, char** argv) {
                 square ? "4096x4096 (--aspect 1)" : "natural aspect", md("texels"), md("map"), md("texture"), md("layout"),
                 md("bake"), md("write"), beyond, md("peak_mb"), md("coverage"));
     std::fflush(stdout);
+  }
+  {
+    std::map<std::string, std::vector<double>> runs;
+    for (int r = 0; r < repeats; ++r)
+      for (const auto& [k, v] : inChild(base + ".obj", base + ".glb", size, true, true)) runs[k].push_back(v);
+    std::printf("\nGLB export, %zu triangles, two %dx%d textures: glTF stage (PNG encoding + GLB write) %.3f s, "
+                "%.0f MB file (bake %.3f s before it)\n",
+                m.triangles.size(), size, size, median(runs["gltf"]), median(runs["glb_bytes"]) / 1e6, median(runs["bake"]));
   }
   std::printf("(medians of %d runs, each in a fresh process)\n", repeats);
   return 0;
