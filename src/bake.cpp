@@ -253,43 +253,36 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
   std::vector<size_t> frontier;
   for (size_t i = 0; i < have.size(); ++i)
     if (!have[i]) frontier.push_back(i);
+  // Calls fn(j) for every covered 8-neighbour j of texel i (U wraps, V clamps).
+  auto coveredNeighbours = [&](size_t i, auto&& fn) {
+    const int x = int(i % size_t(W)), y = int(i / size_t(W));
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int yy = y + dy;
+        if ((dx == 0 && dy == 0) || yy < 0 || yy >= H) continue;
+        const size_t j = size_t(yy) * size_t(W) + size_t(((x + dx) % W + W) % W);
+        if (have[j]) fn(j);
+      }
+  };
   for (int pass = 0; pass < 4096 && !frontier.empty(); ++pass) {
     std::vector<size_t> filled, rest;
     for (size_t i : frontier) {
-      const int x = int(i % size_t(W)), y = int(i / size_t(W));
       int n = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int yy = y + dy;
-          if ((dx == 0 && dy == 0) || yy < 0 || yy >= H) continue;
-          const int xx = ((x + dx) % W + W) % W;
-          const size_t j = size_t(yy) * size_t(W) + size_t(xx);
-          if (!have[j]) continue;
-          ++n;
-        }
-      if (n == 0) { rest.push_back(i); continue; }
-      filled.push_back(i);
+      coveredNeighbours(i, [&](size_t) { ++n; });
+      (n == 0 ? rest : filled).push_back(i);
     }
     if (filled.empty()) break;
-    for (size_t i : filled) {
-      const int x = int(i % size_t(W)), y = int(i / size_t(W));
+    for (size_t i : filled)
       for (auto& img : acc) {
         float* dst = &img.pixels[i * size_t(img.channels)];
         int n = 0;
         for (int c = 0; c < img.channels; ++c) dst[c] = 0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int yy = y + dy;
-            if ((dx == 0 && dy == 0) || yy < 0 || yy >= H) continue;
-            const int xx = ((x + dx) % W + W) % W;
-            const size_t j = size_t(yy) * size_t(W) + size_t(xx);
-            if (!have[j]) continue;
-            for (int c = 0; c < img.channels; ++c) dst[c] += img.pixels[j * size_t(img.channels) + size_t(c)];
-            ++n;
-          }
+        coveredNeighbours(i, [&](size_t j) {
+          for (int c = 0; c < img.channels; ++c) dst[c] += img.pixels[j * size_t(img.channels) + size_t(c)];
+          ++n;
+        });
         for (int c = 0; c < img.channels; ++c) dst[c] /= float(n);
       }
-    }
     for (size_t i : filled) have[i] = 1;
     out.dilated_texels += long(filled.size());
     frontier.swap(rest);

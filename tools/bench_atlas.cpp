@@ -20,8 +20,11 @@
 #include "slitmap/export_job.h"
 #include "slitmap/generate.h"
 #include "slitmap/image_io.h"
+#include "bench_child.h"
 
 using namespace slitmap;
+using slitmap::bench::measureInChild;
+using slitmap::bench::median;
 
 namespace {
 
@@ -64,38 +67,6 @@ std::map<std::string, double> exportOnce(const std::string& obj, const std::stri
   return t;
 }
 
-std::map<std::string, double> inChild(const std::string& obj, const std::string& out, int size, bool square, bool export_glb = false) {
-  int fd[2];
-  if (pipe(fd) != 0) return {};
-  if (fork() == 0) {
-    close(fd[0]);
-    std::ostringstream ss;
-    ss.precision(17);
-    for (const auto& [k, v] : export_glb ? exportOnce(obj, out, size) : runOnce(obj, out, size, square)) ss << k << " " << v << "\n";
-    const std::string s = ss.str();
-    if (write(fd[1], s.data(), s.size()) < 0) _exit(1);
-    _exit(0);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  ssize_t k;
-  while ((k = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, size_t(k));
-  close(fd[0]);
-  int st;
-  wait(&st);
-  std::map<std::string, double> m;
-  std::istringstream in(text);
-  std::string key;
-  double v;
-  while (in >> key >> v) m[key] = v;
-  return m;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
 
 }  // namespace
 
@@ -142,7 +113,7 @@ int main(int argc, char** argv) {
   for (bool square : {true, false}) {
     std::map<std::string, std::vector<double>> runs;
     for (int r = 0; r < repeats; ++r)
-      for (const auto& [k, v] : inChild(base + ".obj", base + "_out", size, square)) runs[k].push_back(v);
+      for (const auto& [k, v] : measureInChild([&] { return runOnce(base + ".obj", base + "_out", size, square); })) runs[k].push_back(v);
     auto md = [&](const char* k) { return median(runs[k]); };
     const double beyond = md("texture") + md("layout") + md("bake") + md("write");
     std::printf("| %zu | %s | %.0f | %.3f | %.3f | %.3f | **%.3f** | %.3f | %.3f | %.0f | %.4f |\n", m.triangles.size(),
@@ -153,7 +124,7 @@ int main(int argc, char** argv) {
   {
     std::map<std::string, std::vector<double>> runs;
     for (int r = 0; r < repeats; ++r)
-      for (const auto& [k, v] : inChild(base + ".obj", base + ".glb", size, true, true)) runs[k].push_back(v);
+      for (const auto& [k, v] : measureInChild([&] { return exportOnce(base + ".obj", base + ".glb", size); })) runs[k].push_back(v);
     std::printf("\nGLB export, %zu triangles, two %dx%d textures: glTF stage (PNG encoding + GLB write) %.3f s, "
                 "%.0f MB file (bake %.3f s before it)\n",
                 m.triangles.size(), size, size, median(runs["gltf"]), median(runs["glb_bytes"]) / 1e6, median(runs["bake"]));

@@ -24,9 +24,12 @@
 #include "slitmap/cotan_laplacian.h"
 #include "slitmap/generate.h"
 #include "slitmap/pipeline.h"
+#include "bench_child.h"
 #include "slitmap/sparse_solver.h"
 
 using namespace slitmap;
+using slitmap::bench::measureInChild;
+using slitmap::bench::median;
 
 namespace {
 
@@ -94,40 +97,6 @@ std::map<std::string, double> measure(const std::string& ply, Ordering floor_ord
   return out;
 }
 
-std::map<std::string, double> inChild(const std::string& ply, Ordering o, bool floor_only) {
-  int fd[2];
-  if (pipe(fd) != 0) return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    std::ostringstream ss;
-    ss.precision(17);
-    for (const auto& [k, v] : measure(ply, o, floor_only)) ss << k << " " << v << "\n";
-    const std::string s = ss.str();
-    if (write(fd[1], s.data(), s.size()) < 0) _exit(1);
-    _exit(0);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  ssize_t k;
-  while ((k = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, size_t(k));
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  std::map<std::string, double> out;
-  std::istringstream in(text);
-  std::string key;
-  double v;
-  while (in >> key >> v) out[key] = v;
-  return out;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 }  // namespace
 
@@ -156,9 +125,9 @@ int main(int argc, char** argv) {
     writeBinaryPly(ply, makeBenchmarkSheet(target));
     std::map<std::string, std::vector<double>> runs, famd, fmetis;
     for (int r = 0; r < repeats; ++r) {
-      for (const auto& [k, v] : inChild(ply, Ordering::Amd, false)) runs[k].push_back(v);
-      for (const auto& [k, v] : inChild(ply, Ordering::Amd, true)) famd[k].push_back(v);
-      for (const auto& [k, v] : inChild(ply, Ordering::Metis, true)) fmetis[k].push_back(v);
+      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, false); })) runs[k].push_back(v);
+      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, true); })) famd[k].push_back(v);
+      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Metis, true); })) fmetis[k].push_back(v);
     }
     auto m = [&](const char* k) { return median(runs[k]); };
     const double faces = m("faces"), total = m("total");

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 #include "slitmap/error.h"
 
@@ -79,6 +80,15 @@ double Args::getDouble(const std::string& flag, double fallback) const {
   if (s.empty() || *end != '\0' || !std::isfinite(v))
     throw InputError(command_ + ": " + flag + " expects a number, got '" + s + "'");
   return v;
+}
+
+Eigen::Vector3d parsePoint(const std::string& flag, const std::string& s) {
+  std::istringstream ss(s);
+  double x, y, z;
+  char c1, c2;
+  if (!(ss >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || !ss.eof() || !std::isfinite(x + y + z))
+    throw InputError(flag + " expects X,Y,Z, got '" + s + "'");
+  return {x, y, z};
 }
 
 }  // namespace slitmap::cli

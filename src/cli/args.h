@@ -2,6 +2,7 @@
 // boolean flags, and repeated flags. Unknown flags and missing values are InputErrors.
 #pragma once
 
+#include <Eigen/Core>
 #include <map>
 #include <set>
 #include <string>
@@ -28,5 +29,8 @@ class Args {
   std::multimap<std::string, std::string> values_;
   std::vector<std::string> positional_;
 };
+
+// Parses "X,Y,Z" (the --puncture flag); throws InputError naming the flag.
+Eigen::Vector3d parsePoint(const std::string& flag, const std::string& text);
 
 }  // namespace slitmap::cli

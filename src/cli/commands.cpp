@@ -23,15 +23,6 @@ const char* kCommonHelp =
     "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
     "  --quiet            no progress lines on stderr\n";
 
-Eigen::Vector3d parsePoint(const std::string& flag, const std::string& s) {
-  std::istringstream ss(s);
-  double x, y, z;
-  char c1, c2;
-  if (!(ss >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || !ss.eof() || !std::isfinite(x + y + z))
-    throw InputError(flag + " expects X,Y,Z, got '" + s + "'");
-  return {x, y, z};
-}
-
 const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json"};
 
 void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "guard.h"
 #include "slitmap/error.h"
 
 namespace {
@@ -72,24 +73,12 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = args[0];
   args.erase(args.begin());
-  try {
+  return slitmap::cli::runReportingErrors([&]() -> int {
     if (cmd == "info") return slitmap::cli::cmdInfo(args);
     if (cmd == "map") return slitmap::cli::cmdMap(args);
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
     if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run") return runImageCommand(cmd, args);
     std::fprintf(stderr, "slitmap: unknown command '%s' (try slitmap --help)\n", cmd.c_str());
     return 2;
-  } catch (const slitmap::InputError& e) {
-    std::fprintf(stderr, "slitmap: %s\n", e.what());
-    return 2;
-  } catch (const slitmap::InternalError& e) {
-    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "slitmap: out of memory\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../cli/args.h"
+#include "../cli/guard.h"
 #include "slitmap/atlas_job.h"
 #include "slitmap/export_job.h"
 #include "slitmap/mapped_mesh_io.h"
@@ -20,6 +21,7 @@
 
 using namespace slitmap;
 using slitmap::cli::Args;
+using slitmap::cli::parsePoint;
 
 namespace {
 
@@ -38,13 +40,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.map.outer = a.getInt("--outer", 0);
   req.map.map.inner = a.getInt("--inner", 1);
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
-  for (const auto& p : a.all("--puncture")) {
-    double x, y, z;
-    char c1, c2;
-    if (std::sscanf(p.c_str(), "%lf%c%lf%c%lf", &x, &c1, &y, &c2, &z) != 5 || c1 != ',' || c2 != ',')
-      throw InputError("--puncture expects X,Y,Z, got '" + p + "'");
-    req.map.topology.punctures.emplace_back(x, y, z);
-  }
+  for (const auto& p : a.all("--puncture")) req.map.topology.punctures.push_back(parsePoint("--puncture", p));
   req.layout.size = a.getInt("--size", 2048);
   req.layout.square = a.has("--aspect");
   if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
@@ -197,24 +193,12 @@ int cmdDiff(const std::vector<std::string>& argv) {
 extern "C" int slitmap_image_command(const char* command, int argc, const char* const* argv) {
   std::vector<std::string> args(argv, argv + argc);
   const std::string cmd = command;
-  try {
+  return slitmap::cli::runReportingErrors([&]() -> int {
     if (cmd == "atlas") return cmdAtlas(args);
     if (cmd == "diff") return cmdDiff(args);
     if (cmd == "export") return cmdExport(args);
     if (cmd == "run") return cmdRun(args);
     std::fprintf(stderr, "slitmap: unknown image command '%s'\n", command);
     return 2;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "slitmap: %s\n", e.what());
-    return 2;
-  } catch (const InternalError& e) {
-    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "slitmap: out of memory\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "slitmap: internal error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
