@@ -6,6 +6,7 @@
 #include <sstream>
 #include <thread>
 
+#include "slitmap/domain_locator.h"
 #include "slitmap/error.h"
 
 namespace slitmap {
@@ -128,6 +129,24 @@ void MeshEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs,
   } else if (!color_.empty()) {
     out.color = lerp(color_);
   }
+}
+
+DomainTransferEvaluator::DomainTransferEvaluator(const TriMesh& T, const std::vector<Eigen::Vector2d>& tau,
+                                                 const DomainLocator& loc, const SurfaceEvaluator& src)
+    : loc_(loc), src_(src) {
+  tau_.resize(T.n_faces());
+  for (auto f : T.faces()) {
+    int k = 0;
+    for (auto h : T.fh_range(f)) tau_[size_t(f.idx())][size_t(k++)] = tau[size_t(h.idx())];
+  }
+}
+
+void DomainTransferEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs, SurfacePoint& out) const {
+  const auto& t = tau_[size_t(face)];
+  const Eigen::Vector2d p = double(w[0]) * t[0] + double(w[1]) * t[1] + double(w[2]) * t[2];
+  const DomainHit hit = loc_.locate(p.x(), p.y());
+  if (hit.face < 0) return;
+  src_.evaluate(hit.face, hit.bary.cast<float>(), needs, out);
 }
 
 namespace {

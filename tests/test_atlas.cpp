@@ -7,6 +7,7 @@
 
 #include "map_fixture.h"
 #include "slitmap/atlas_job.h"
+#include "slitmap/domain_locator.h"
 #include "slitmap/error.h"
 #include "slitmap/image_io.h"
 #include "test_util.h"
@@ -378,4 +379,28 @@ TEST(Export, RendersTexturedInThreeJs) {
   EXPECT_LT(frac, 0.60);
   EXPECT_GT(mean, 0.2);   // lit, not black
   EXPECT_GT(sd, 0.04);    // the grid of the texture, not a flat colour
+}
+
+TEST(Atlas, TransferThroughTheDomainMatchesTheDirectBake) {
+  // The same mesh as its own target: baking through a domain lookup must give the image of
+  // the direct bake (the API the quad remesh and limit surface use).
+  AtlasRequest req;
+  req.map.input = sample("face_shell.obj");
+  req.layout.size = 256;
+  req.bake.bakes = {"color"};
+  Progress p(true);
+  AtlasResult r = computeAtlas(req, p);
+  const TriMesh& M = r.map.surface.clean.mesh;
+  const Image tex = readColorTexture(r.map.surface.clean.texture, "test");
+  MeshEvaluator direct(M, r.layout, &tex);
+  DomainLocator loc(M, r.map.map);
+  DomainTransferEvaluator transfer(M, r.map.tau, loc, direct);
+  BakeRequest b;
+  b.bakes = {"color"};
+  const BakeOutput a = bakeAtlas(M, r.layout, direct, b), t = bakeAtlas(M, r.layout, transfer, b);
+  double worst = 0;
+  for (size_t i = 0; i < a.images.at("color").pixels.size(); ++i)
+    worst = std::max(worst, double(std::abs(a.images.at("color").pixels[i] - t.images.at("color").pixels[i])));
+  std::printf("direct vs domain transfer: max difference %.2e\n", worst);
+  EXPECT_LT(worst, 2e-3);
 }

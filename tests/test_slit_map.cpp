@@ -5,6 +5,7 @@
 #include <map>
 
 #include "map_fixture.h"
+#include "slitmap/domain_locator.h"
 #include "slitmap/error.h"
 #include "test_util.h"
 
@@ -177,4 +178,33 @@ TEST(SlitMap, UntangleRemovesAnInjectedFoldAndKeepsLevelsExact) {
   EXPECT_EQ(measureMapQuality(M, parallelCoordinates(M, m.map)).flipped_triangles, 0);
   for (size_t k = 0; k < m.topo.loops.size(); ++k)
     for (auto v : m.topo.loops[k].vertices) EXPECT_EQ(m.map.u[size_t(v.idx())], levels[k]);
+}
+
+TEST(DomainLocator, FindsTheSurfacePointOfEveryVertexAndWrapsInV) {
+  auto m = threeHoles();
+  DomainLocator loc(m.mesh, m.map);
+  double worst = 0;
+  long misses = 0;
+  for (auto f : m.mesh.faces()) {
+    // The centroid of each face in the domain must locate inside that face (or a neighbour
+    // sharing the point) and give back the face's 3D centroid.
+    Eigen::Vector2d c(0, 0);
+    Eigen::Vector3d P(0, 0, 0);
+    for (auto h : m.mesh.fh_range(f)) {
+      c += Eigen::Vector2d(m.map.u[size_t(m.mesh.to_vertex_handle(h).idx())], m.map.v[size_t(h.idx())]) / 3.0;
+      P += toEigen(m.mesh.point(m.mesh.to_vertex_handle(h))) / 3.0;
+    }
+    const DomainHit hit = loc.locate(c.x(), c.y());
+    misses += hit.inside ? 0 : 1;
+    worst = std::max(worst, (loc.position(c.x(), c.y()) - P).norm());
+    // One period later, the same point.
+    EXPECT_LT((loc.position(c.x(), c.y() + 2 * M_PI) - P).norm(), 1e-9);
+  }
+  EXPECT_EQ(misses, 0);
+  EXPECT_LT(worst, 1e-9);
+  // Inside a slit there is no triangle: the point snaps to the slit's boundary.
+  const size_t k = 2;
+  const double mid = 0.5 * (m.map.v_min[k] + m.map.v_max[k]);
+  const DomainHit in_slit = loc.locate(m.map.level[k], mid);
+  EXPECT_GE(in_slit.face, 0);
 }

@@ -77,6 +77,23 @@ class MeshEvaluator : public SurfaceEvaluator {
   std::vector<Eigen::Vector3f> normal_, tangent_, bitangent_, face_normal_, position_, color_;
 };
 
+// Evaluates a target mesh that shares the slit domain with a source (a quad remesh, a limit
+// surface): the target point's (u, v) is interpolated from its corners, located in the
+// source's domain, and the source evaluated there. Transfer is a lookup in the domain.
+class DomainLocator;
+class DomainTransferEvaluator : public SurfaceEvaluator {
+ public:
+  // target_tau: per half-edge of the target, (u, v) as in SlitMap (v with the cut's jump).
+  DomainTransferEvaluator(const TriMesh& target, const std::vector<Eigen::Vector2d>& target_tau,
+                          const DomainLocator& source_locator, const SurfaceEvaluator& source);
+  void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const override;
+
+ private:
+  std::vector<std::array<Eigen::Vector2d, 3>> tau_;
+  const DomainLocator& loc_;
+  const SurfaceEvaluator& src_;
+};
+
 struct BakeRequest {
   std::vector<std::string> bakes{"color"};
   int samples = 4;
