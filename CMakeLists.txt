@@ -79,6 +79,7 @@ add_library(slitmap_core
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp
+  src/quad_remesh.cpp
 )
 set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(slitmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -22,6 +22,7 @@ slitmap_test(test_slit_map)
 slitmap_test(test_accuracy)
 slitmap_test(test_cli)
 slitmap_test(test_corpus)
+slitmap_test(test_quad)
 slitmap_test(test_atlas)
 target_link_libraries(test_atlas PRIVATE slitmap_image)
 

@@ -11,6 +11,7 @@
 #include "slitmap/mapped_mesh_io.h"
 #include "slitmap/mesh_io.h"
 #include "slitmap/pipeline.h"
+#include "slitmap/quad_remesh.h"
 #include "slitmap/report.h"
 
 namespace slitmap::cli {
@@ -113,6 +114,77 @@ int cmdMap(const std::vector<std::string>& argv) {
   progress.end();
   std::fputs(mapSummary(r).c_str(), stdout);
   if (a.has("--json")) writeJson(a.get("--json"), mapReport(r, progress));
+  return 0;
+}
+
+int cmdQuad(const std::vector<std::string>& argv) {
+  std::set<std::string> values = kCommonValues;
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length"});
+  Args a("quad", argv, values, {"--quiet"});
+  if (a.help()) {
+    std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
+                "Quad remesh traced from the iso-lines of Re and Im of the parallel slit map: rows at\n"
+                "every boundary level (gamma_0, gamma_1, each slit), columns periodic in v, slit ends\n"
+                "snapped to columns (the only irregular vertices, two per slit). Vertices lie on the\n"
+                "input surface and carry (u, v) as texture coordinates.\n\n"
+                "  --quads N          approximate quad count (default 4000)\n"
+                "  --edge-length L    mean edge length in mesh units instead\n"
+                "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
+                kCommonHelp);
+    return 0;
+  }
+  const std::string input = singleInput(a, "quad");
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty()) throw InputError("quad: -o QUAD.obj|QUAD.ply is required");
+  const std::string ext = fileExtension(out);
+  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
+  checkOutputPath(out);
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  QuadOptions qo;
+  qo.quads = a.getLong("--quads", 0);
+  qo.edge_length = a.getDouble("--edge-length", 0.0);
+  if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
+  if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
+  if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
+  MapRequest req;
+  req.input = input;
+  readCommon(a, req.clean, req.topology);
+  req.map.outer = a.getInt("--outer", 0);
+  req.map.inner = a.getInt("--inner", 1);
+  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  Progress progress(a.has("--quiet"));
+  MapResult r = runSlitMap(req, progress);
+  const TriMesh& M = r.surface.clean.mesh;
+  progress.begin("locator");
+  DomainLocator loc(M, r.map);
+  progress.begin("quad");
+  QuadMesh q = quadRemesh(M, r.map, loc, qo);
+  progress.begin("quad_quality");
+  QuadQuality qq = measureQuads(q, M, loc);
+  progress.begin("write");
+  writeQuadObj(out, q, r.map.log_rho);
+  progress.end();
+  std::printf("%s: %ld quads (%d columns x %d rows), %ld irregular vertices, corner angles %.1f/%.1f/%.1f deg, "
+              "flipped %ld, non-manifold %ld, Hausdorff %.2e of the diagonal\n",
+              out.c_str(), qq.quads, q.columns, q.rows - 1, qq.irregular_vertices, qq.angle_min, qq.angle_mean, qq.angle_max,
+              qq.flipped, qq.nonmanifold, qq.hausdorff);
+  if (a.has("--json")) {
+    nlohmann::json j = mapReport(r, progress);
+    j["quad"] = {{"quads", qq.quads},
+                 {"columns", q.columns},
+                 {"rows", q.rows - 1},
+                 {"irregular_vertices", qq.irregular_vertices},
+                 {"corner_angle_deg", {{"min", qq.angle_min}, {"mean", qq.angle_mean}, {"max", qq.angle_max}}},
+                 {"aspect_ratio", {{"mean", qq.aspect_mean}, {"max", qq.aspect_max}}},
+                 {"area_ratio_max_min", qq.area_ratio},
+                 {"rms_distance_rel", qq.rms_distance},
+                 {"hausdorff_rel", qq.hausdorff},
+                 {"flipped", qq.flipped},
+                 {"degenerate", qq.degenerate},
+                 {"nonmanifold", qq.nonmanifold},
+                 {"slit_ends", "snapped to the nearest column"}};
+    writeJson(a.get("--json"), j);
+  }
   return 0;
 }
 

@@ -10,5 +10,6 @@ namespace slitmap::cli {
 int cmdInfo(const std::vector<std::string>& args);
 int cmdMap(const std::vector<std::string>& args);
 int cmdGenerate(const std::vector<std::string>& args);
+int cmdQuad(const std::vector<std::string>& args);
 
 }  // namespace slitmap::cli

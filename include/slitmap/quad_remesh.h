@@ -1,0 +1,62 @@
+// Quad remesh from the iso-lines of the parallel slit map (as in QEx, Ebke et al. 2013, on
+// one periodic chart with horizontal slits).
+//
+// Rows are iso-lines of u, columns iso-lines of v. Every boundary level is a row: gamma_0
+// and gamma_1 are the first and last rows and each slit's level is a row, so each slit
+// becomes a chain of quad edges and every hole survives. Rows between consecutive levels
+// are spaced evenly with an integer count chosen so quads are square in the domain (and so,
+// the map being conformal, near square on the surface). Columns are m evenly spaced values
+// of v (periodic: no seam). Slit endpoints are *snapped* to the nearest column (at least two
+// columns apart, so a slit narrower than a column still keeps its hole): the irregular
+// vertices are exactly the slit ends, two per slit (boundary vertices with four quads).
+//
+// A quad vertex is the crossing of its row and column: the surface point with those slit
+// coordinates, found by point location in the domain (DomainLocator), so it lies on the
+// input surface; vertices on a slit row inside the slit exist twice, one per side.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "slitmap/domain_locator.h"
+#include "slitmap/mesh.h"
+#include "slitmap/slit_map.h"
+
+namespace slitmap {
+
+struct QuadOptions {
+  long quads = 0;            // approximate count (0: use edge_length, or 4000 by default)
+  double edge_length = 0;    // mean edge length in mesh units
+};
+
+struct QuadMesh {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> tau;         // (u, v) of each vertex, v in [0, 2 pi)
+  std::vector<std::array<int, 4>> quads;    // counter-clockwise as the input
+  int columns = 0, rows = 0;
+  long irregular_vertices = 0;              // valence != 4 at interior vertices
+};
+
+struct QuadQuality {
+  long quads = 0, irregular_vertices = 0, flipped = 0, nonmanifold = 0, degenerate = 0;
+  double angle_min = 0, angle_mean = 0, angle_max = 0;        // corner angles, degrees
+  double aspect_mean = 0, aspect_max = 0;                     // longer / shorter side pairs
+  double area_ratio = 0;                                      // max / min quad area
+  double rms_distance = 0, hausdorff = 0;                     // quad -> input, / bbox diagonal
+};
+
+// Throws InputError for a non-positive or absurd density.
+QuadMesh quadRemesh(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadOptions& options);
+
+// Distances: each quad's centre (bilinear) against the input surface at the point with the
+// same slit coordinates, measured along that point's face normal (the distance to the
+// surface's tangent plane there); RMS and max over quads, relative to the bbox diagonal.
+// Quad vertices lie on the surface, so the centres carry the deviation.
+QuadQuality measureQuads(const QuadMesh& quads, const TriMesh& mesh, const DomainLocator& locator);
+
+// OBJ with per-corner `vt` (U = v / 2 pi, V = u / log rho; U continues past 1 on the last
+// column so textures repeat across it), written atomically.
+void writeQuadObj(const std::string& path, const QuadMesh& q, double log_rho);
+
+}  // namespace slitmap

@@ -1,0 +1,259 @@
+#include "slitmap/quad_remesh.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "slitmap/atomic_file.h"
+#include "slitmap/error.h"
+#include "slitmap/mesh_io.h"
+
+namespace slitmap {
+
+namespace {
+constexpr double kTwoPi = 2 * M_PI;
+
+double surfaceArea(const TriMesh& M) {
+  double a = 0;
+  for (auto f : M.faces()) a += M.calc_face_area(f);
+  return a;
+}
+
+Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  int k = 0;
+  for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
+  return p;
+}
+}  // namespace
+
+QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
+  if (opt.quads < 0 || opt.edge_length < 0 || !std::isfinite(opt.edge_length))
+    throw InputError("quad: --quads and --edge-length must be positive");
+  if (opt.quads > 50000000) throw InputError("quad: --quads " + std::to_string(opt.quads) + " is absurd (at most 50,000,000)");
+  const double H = -S.log_rho, A = kTwoPi * H;  // domain rectangle
+  double side;                                   // quad side in the domain
+  if (opt.edge_length > 0) {
+    const double lambda = std::sqrt(surfaceArea(M) / A);  // mean conformal factor
+    side = opt.edge_length / lambda;
+  } else {
+    side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));
+  }
+  const int m = std::max(4, int(std::lround(kTwoPi / side)));
+  if (double(m) * std::max(1.0, H / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
+  const double dv = kTwoPi / m;
+
+  // Level rows (u from 0 down to log rho); slits at (almost) the same level share a row.
+  struct Level { double u; std::vector<int> slits; };
+  std::vector<Level> levels{{0.0, {}}};
+  std::vector<int> slit_ids;
+  for (size_t k = 0; k < S.role.size(); ++k)
+    if (S.role[k] == LoopRole::Slit) slit_ids.push_back(int(k));
+  std::sort(slit_ids.begin(), slit_ids.end(), [&](int a, int b) { return S.level[size_t(a)] > S.level[size_t(b)]; });
+  for (int k : slit_ids) {
+    if (std::abs(levels.back().u - S.level[size_t(k)]) <= 1e-12 * H) levels.back().slits.push_back(k);
+    else levels.push_back({S.level[size_t(k)], {k}});
+  }
+  levels.push_back({S.log_rho, {}});
+  // Rows: each band split into an integer number of near-square rows.
+  QuadMesh Q;
+  Q.columns = m;
+  std::vector<double> row_u;
+  std::vector<int> row_level;  // index into levels, or -1 for an in-between row
+  for (size_t b = 0; b + 1 < levels.size(); ++b) {
+    const double top = levels[b].u, bottom = levels[b + 1].u;
+    const int n = std::max(1, int(std::lround((top - bottom) / dv)));
+    for (int i = 0; i < n; ++i) {
+      row_u.push_back(top - (top - bottom) * i / n);
+      row_level.push_back(i == 0 ? int(b) : -1);
+    }
+  }
+  row_u.push_back(S.log_rho);
+  row_level.push_back(int(levels.size()) - 1);
+  const int R = int(row_u.size());
+  Q.rows = R;
+
+  // Per slit row: which columns lie strictly inside a slit (two vertex copies) and which are
+  // its ends (one vertex, snapped to the nearest column).
+  std::vector<std::vector<char>> inside(size_t(R), std::vector<char>(size_t(m), 0));
+  for (int r = 0; r < R; ++r) {
+    if (row_level[size_t(r)] < 0) continue;
+    for (int k : levels[size_t(row_level[size_t(r)])].slits) {
+      long js = std::lround(S.v_min[size_t(k)] / dv), je = std::lround(S.v_max[size_t(k)] / dv);
+      // At least two columns, so the slit keeps a vertex on each side and the hole survives.
+      if (je < js + 2) {
+        const double mid = 0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]) / dv;
+        js = long(std::floor(mid)) - (mid - std::floor(mid) < 0.5 ? 1 : 0);
+        je = js + 2;
+      }
+      if (je - js >= m) je = js + m - 1;
+      for (long j = js + 1; j < je; ++j) inside[size_t(r)][size_t(((j % m) + m) % m)] = 1;
+    }
+  }
+  // Vertices: id[r][j][side], side 1 = the copy facing up (larger V, smaller u).
+  std::vector<std::array<int, 2>> id(size_t(R) * size_t(m), {-1, -1});
+  const double delta = 1e-7 * std::min(dv, H);
+  auto addVertex = [&](double u, double v, double u_probe) {
+    const DomainHit h = loc.locate(u_probe, v);
+    if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
+    Q.points.push_back(pointAt(M, h));
+    Q.tau.emplace_back(u, v);
+    return int(Q.points.size()) - 1;
+  };
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < m; ++j) {
+      const double u = row_u[size_t(r)], v = j * dv;
+      auto& ids = id[size_t(r) * size_t(m) + size_t(j)];
+      // Boundary rows are probed just inside the rectangle.
+      const double probe = r == 0 ? u - delta : r == R - 1 ? u + delta : u;
+      if (inside[size_t(r)][size_t(j)]) {
+        ids[0] = addVertex(u, v, u + delta);  // lower side (larger u)
+        ids[1] = addVertex(u, v, u - delta);  // upper side
+      } else {
+        ids[0] = ids[1] = addVertex(u, v, probe);
+      }
+    }
+  for (int r = 0; r + 1 < R; ++r)
+    for (int j = 0; j < m; ++j) {
+      const int j1 = (j + 1) % m;
+      Q.quads.push_back({id[size_t(r) * size_t(m) + size_t(j)][1], id[size_t(r) * size_t(m) + size_t(j1)][1],
+                         id[size_t(r + 1) * size_t(m) + size_t(j1)][0], id[size_t(r + 1) * size_t(m) + size_t(j)][0]});
+    }
+  return Q;
+}
+
+QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocator& loc) {
+  QuadQuality q;
+  q.quads = long(Q.quads.size());
+  const size_t n = Q.points.size();
+  // Topology: edges and their face counts; vertex valences and face counts.
+  std::map<std::pair<int, int>, int> edge_faces;
+  std::map<std::pair<int, int>, int> directed;
+  std::vector<int> faces_at(n, 0);
+  for (const auto& f : Q.quads)
+    for (int k = 0; k < 4; ++k) {
+      const int a = f[size_t(k)], b = f[size_t((k + 1) % 4)];
+      ++edge_faces[std::minmax(a, b)];
+      ++directed[{a, b}];
+      ++faces_at[size_t(a)];
+    }
+  std::vector<std::set<int>> nbr(n);
+  std::vector<char> boundary(n, 0);
+  for (const auto& [e, c] : edge_faces) {
+    nbr[size_t(e.first)].insert(e.second);
+    nbr[size_t(e.second)].insert(e.first);
+    if (c == 1) boundary[size_t(e.first)] = boundary[size_t(e.second)] = 1;
+    if (c > 2) ++q.nonmanifold;
+  }
+  for (const auto& [e, c] : directed)
+    if (c > 1) ++q.nonmanifold;  // inconsistently oriented or duplicated
+  for (size_t v = 0; v < n; ++v) {
+    if (faces_at[v] == 0) continue;
+    const bool irregular = boundary[v] ? faces_at[v] != 2 : nbr[v].size() != 4;
+    q.irregular_vertices += irregular ? 1 : 0;
+  }
+  // Geometry.
+  Eigen::Vector3d lo = Q.points.empty() ? Eigen::Vector3d::Zero() : Q.points[0], hi = lo;
+  for (const auto& p : Q.points) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  const double diag = (hi - lo).norm();
+  double angle_sum = 0, aspect_sum = 0, amin = 1e300, amax = 0, sq = 0;
+  q.angle_min = 360;
+  long corners = 0;
+  for (const auto& f : Q.quads) {
+    const Eigen::Vector3d P[4] = {Q.points[size_t(f[0])], Q.points[size_t(f[1])], Q.points[size_t(f[2])], Q.points[size_t(f[3])]};
+    double len[4];
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d e1 = P[(k + 1) % 4] - P[k], e0 = P[(k + 3) % 4] - P[k];
+      len[k] = e1.norm();
+      if (e1.norm() == 0 || e0.norm() == 0) continue;
+      const double ang = std::acos(std::clamp(e1.normalized().dot(e0.normalized()), -1.0, 1.0)) * 180 / M_PI;
+      q.angle_min = std::min(q.angle_min, ang);
+      q.angle_max = std::max(q.angle_max, ang);
+      angle_sum += ang;
+      ++corners;
+    }
+    const double s1 = len[0] + len[2], s2 = len[1] + len[3];
+    const double aspect = s1 > 0 && s2 > 0 ? std::max(s1 / s2, s2 / s1) : INFINITY;
+    aspect_sum += aspect;
+    q.aspect_max = std::max(q.aspect_max, aspect);
+    const Eigen::Vector3d n1 = (P[1] - P[0]).cross(P[3] - P[0]), n2 = (P[3] - P[2]).cross(P[1] - P[2]);
+    const double area = 0.5 * (n1.norm() + n2.norm());
+    if (area <= 1e-14 * diag * diag) ++q.degenerate;
+    amin = std::min(amin, area);
+    amax = std::max(amax, area);
+    // Centre: bilinear centre against the surface point at the centre's slit coordinates.
+    const Eigen::Vector3d c = 0.25 * (P[0] + P[1] + P[2] + P[3]);
+    Eigen::Vector2d t0 = Q.tau[size_t(f[0])], t2 = Q.tau[size_t(f[2])];
+    double vc = 0.5 * (t0.y() + t2.y());
+    if (t2.y() < t0.y()) vc += M_PI;  // the quad closing the period
+    const DomainHit h = loc.locate(0.5 * (t0.x() + t2.x()), vc);
+    if (h.face >= 0) {
+      Eigen::Vector3d s = Eigen::Vector3d::Zero();
+      int k = 0;
+      for (auto vh : M.fv_range(FaceHandle(h.face))) s += h.bary[k++] * toEigen(M.point(vh));
+      const auto fn = M.calc_face_normal(FaceHandle(h.face));
+      // Distance to the surface near s: the normal component of the offset (the tangential
+      // part is a shift along the surface, not away from it).
+      const double d = std::abs((c - s).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
+      sq += d * d;
+      q.hausdorff = std::max(q.hausdorff, d);
+      if ((n1 + n2).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+    }
+  }
+  q.angle_mean = corners ? angle_sum / double(corners) : 0;
+  q.aspect_mean = Q.quads.empty() ? 0 : aspect_sum / double(Q.quads.size());
+  q.area_ratio = amin > 0 ? amax / amin : INFINITY;
+  q.rms_distance = Q.quads.empty() || diag == 0 ? 0 : std::sqrt(sq / double(Q.quads.size())) / diag;
+  q.hausdorff = diag > 0 ? q.hausdorff / diag : 0;
+  return q;
+}
+
+void writeQuadObj(const std::string& path, const QuadMesh& Q, double log_rho) {
+  const std::string ext = fileExtension(path);
+  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(path, "output must be .obj or .ply"));
+  writeAtomically(path, [&](const std::string& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
+    if (ext == "obj") {
+      std::fprintf(f, "# slitmap %s quad remesh: %zu quads, %d columns x %d rows\n", SLITMAP_VERSION, Q.quads.size(), Q.columns,
+                   Q.rows);
+      for (const auto& p : Q.points) std::fprintf(f, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+      // Two vt per vertex: U and U + 1 (the quads of the last column continue past U = 1).
+      for (int pass = 0; pass < 2; ++pass)
+        for (const auto& t : Q.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI) + pass, t.x() / log_rho);
+      const int n = int(Q.points.size());
+      for (const auto& q : Q.quads) {
+        std::fputc('f', f);
+        const double u0 = Q.tau[size_t(q[0])].y();
+        for (int k = 0; k < 4; ++k) {
+          const int v = q[size_t(k)];
+          const bool wrap = Q.tau[size_t(v)].y() < u0 - M_PI;  // column 0 seen from the last column
+          std::fprintf(f, " %d/%d", v + 1, v + 1 + (wrap ? n : 0));
+        }
+        std::fputc('\n', f);
+      }
+    } else {
+      std::fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment slitmap %s quad remesh\nelement vertex %zu\n"
+                      "property double x\nproperty double y\nproperty double z\nproperty double u\nproperty double v\n"
+                      "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
+                   SLITMAP_VERSION, Q.points.size(), Q.quads.size());
+      for (size_t i = 0; i < Q.points.size(); ++i) {
+        const double d[5] = {Q.points[i].x(), Q.points[i].y(), Q.points[i].z(), Q.tau[i].x(), Q.tau[i].y()};
+        std::fwrite(d, sizeof(double), 5, f);
+      }
+      for (const auto& q : Q.quads) {
+        const unsigned char four = 4;
+        std::fwrite(&four, 1, 1, f);
+        std::fwrite(q.data(), sizeof(int), 4, f);
+      }
+    }
+    const bool bad = std::ferror(f) != 0;
+    std::fclose(f);
+    if (bad) throw InputError(fileMessage(path, "write failed"));
+  });
+}
+
+}  // namespace slitmap

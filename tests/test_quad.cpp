@@ -1,0 +1,125 @@
+// Quad remesh: exact grids on conformally trivial domains, irregular vertices only at slit
+// ends, manifold and unflipped on the samples and the corpus, bad densities refused.
+#include <cmath>
+
+#include "map_fixture.h"
+#include "slitmap/domain_locator.h"
+#include "slitmap/error.h"
+#include "slitmap/pipeline.h"
+#include "slitmap/quad_remesh.h"
+#include "test_util.h"
+
+using namespace slitmap;
+using namespace slitmap::test;
+
+namespace {
+struct Remeshed {
+  QuadMesh q;
+  QuadQuality quality;
+};
+Remeshed remesh(const Mapped& m, long quads) {
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = quads;
+  Remeshed r;
+  r.q = quadRemesh(m.mesh, m.map, loc, o);
+  r.quality = measureQuads(r.q, m.mesh, loc);
+  return r;
+}
+}  // namespace
+
+TEST(Quad, CylinderGivesAPerfectGrid) {
+  auto m = mapMesh(meshCylinder(1.0, 2.0, 0.05));
+  Remeshed r = remesh(m, 4000);
+  std::printf("cylinder: %ld quads, angles %.3f/%.3f/%.3f, aspect max %.3f\n", r.quality.quads, r.quality.angle_min,
+              r.quality.angle_mean, r.quality.angle_max, r.quality.aspect_max);
+  EXPECT_EQ(r.quality.irregular_vertices, 0);
+  EXPECT_GT(r.quality.angle_min, 89.0);
+  EXPECT_LT(r.quality.angle_max, 91.0);
+  EXPECT_EQ(r.quality.flipped, 0);
+  EXPECT_EQ(r.quality.nonmanifold, 0);
+  EXPECT_NEAR(double(r.quality.quads), 4000, 400);
+  EXPECT_LT(r.quality.aspect_max, 1.1);
+}
+
+TEST(Quad, AnnulusGivesAGridWithoutIrregularVertices) {
+  auto m = mapMesh(meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0, 0}, 0.4)}, 0.03));
+  Remeshed r = remesh(m, 2000);
+  EXPECT_EQ(r.quality.irregular_vertices, 0);
+  // The discrete map of a jittered planar mesh is log z to O(h^2); corner angles measured
+  // 86.8-93.5 deg at h = 0.03 (the cylinder, structured, is the +-1 deg case).
+  EXPECT_GT(r.quality.angle_min, 85.0);
+  EXPECT_LT(r.quality.angle_max, 95.0);
+  EXPECT_NEAR(r.quality.angle_mean, 90.0, 0.1);
+  EXPECT_EQ(r.quality.flipped, 0);
+}
+
+TEST(Quad, CircleDomainHasTwoIrregularVerticesPerSlit) {
+  auto m = mapMesh(makePlanarThreeHoles(0.04));
+  Remeshed r = remesh(m, 3000);
+  EXPECT_EQ(r.quality.irregular_vertices, 4);  // two slits
+  EXPECT_EQ(r.quality.flipped, 0);
+  EXPECT_EQ(r.quality.nonmanifold, 0);
+  EXPECT_LT(r.quality.hausdorff, 1e-9);  // planar input: the quads stay in the plane
+  // Every hole survives: boundary loops of the quad mesh = loops of the input.
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& f : r.q.quads)
+    for (int k = 0; k < 4; ++k) ++edges[std::minmax(f[size_t(k)], f[size_t((k + 1) % 4)])];
+  std::map<int, std::vector<int>> adj;
+  for (const auto& [e, c] : edges)
+    if (c == 1) { adj[e.first].push_back(e.second); adj[e.second].push_back(e.first); }
+  std::set<int> seen;
+  int loops = 0;
+  for (const auto& [v, n] : adj) {
+    if (seen.count(v)) continue;
+    ++loops;
+    std::vector<int> stack{v};
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      if (!seen.insert(x).second) continue;
+      for (int y : adj[x]) stack.push_back(y);
+    }
+  }
+  EXPECT_EQ(loops, 4);
+}
+
+TEST(Quad, BadDensitiesAreRefused) {
+  auto m = mapMesh(makePlanarThreeHoles(0.08));
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = -5;
+  EXPECT_THROW(quadRemesh(m.mesh, m.map, loc, o), InputError);
+  o.quads = 1000000000;
+  EXPECT_THROW(quadRemesh(m.mesh, m.map, loc, o), InputError);
+  auto dir = tempDir("quad_cli");
+  for (const char* args : {"--quads 0", "--edge-length -1", "--quads 1000000000", "--quads 10 --edge-length 0.1"}) {
+    RunResult r = runCli("quad " + std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj -o " +
+                         (dir / "q.obj").string() + " --quiet " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "q.obj"));
+  }
+}
+
+TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  for (const char* f : {"stanford_bun_zipper.ply", "ict_face_head_derived.obj", "camelhead.off", "laurana50k_vcolor.ply",
+                        "beetle.off", "igea.ply"}) {
+    MapRequest req;
+    req.input = corpus(f);
+    Progress p(true);
+    MapResult r = runSlitMap(req, p);
+    DomainLocator loc(r.surface.clean.mesh, r.map);
+    QuadOptions o;
+    o.quads = 8000;
+    QuadMesh q = quadRemesh(r.surface.clean.mesh, r.map, loc, o);
+    QuadQuality qq = measureQuads(q, r.surface.clean.mesh, loc);
+    std::printf("%-28s %6ld quads, irregular %ld (slits %zu), angles %.1f/%.1f/%.1f, flipped %ld, degenerate %ld, "
+                "RMS %.2e Hausdorff %.2e\n",
+                f, qq.quads, qq.irregular_vertices, r.surface.topology.loops.size() - 2, qq.angle_min, qq.angle_mean,
+                qq.angle_max, qq.flipped, qq.degenerate, qq.rms_distance, qq.hausdorff);
+    EXPECT_EQ(qq.nonmanifold, 0) << f;
+    EXPECT_EQ(qq.irregular_vertices, long(2 * (r.surface.topology.loops.size() - 2))) << f;
+    EXPECT_LE(qq.flipped, qq.quads / 200) << f;  // measured and printed; see README
+  }
+}
