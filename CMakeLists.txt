@@ -80,10 +80,11 @@ add_library(slitmap_core
   src/bake.cpp
   src/domain_locator.cpp
   src/quad_remesh.cpp
+  src/cage.cpp
 )
 set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(slitmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
+target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json slitmap_opensubdiv
                                    PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_core PRIVATE ${SLITMAP_WARNINGS})
 target_compile_definitions(slitmap_core PUBLIC _USE_MATH_DEFINES

@@ -8,6 +8,7 @@
 #include "slitmap/pipeline.h"
 #include "slitmap/quad_remesh.h"
 #include "test_util.h"
+#include <set>
 
 using namespace slitmap;
 using namespace slitmap::test;
@@ -122,4 +123,59 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
     EXPECT_EQ(qq.irregular_vertices, long(2 * (r.surface.topology.loops.size() - 2))) << f;
     EXPECT_LE(qq.flipped, qq.quads / 200) << f;  // measured and printed; see README
   }
+}
+
+#include "slitmap/cage.h"
+
+namespace {
+// Reads the cage OBJ slitmap wrote (v and 4-index f lines).
+void readCage(const std::string& path, std::vector<Eigen::Vector3d>& P, std::vector<std::array<int, 4>>& F) {
+  std::istringstream in(readBytes(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string k;
+    ss >> k;
+    if (k == "v") { Eigen::Vector3d p; ss >> p.x() >> p.y() >> p.z(); P.push_back(p); }
+    else if (k == "f") { std::array<int, 4> f; for (auto& i : f) { ss >> i; --i; } F.push_back(f); }
+  }
+}
+}  // namespace
+
+TEST(Cage, FittingBringsTheLimitSurfaceOntoTheCylinder) {
+  auto m = mapMesh(meshCylinder(1.0, 2.0, 0.05));
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = 500;
+  QuadMesh q = quadRemesh(m.mesh, m.map, loc, o);
+  Cage c = buildCage(m.mesh, m.map, loc, q, CageOptions{});
+  std::printf("cylinder cage: fitted RMS %.2e max %.2e, unfitted RMS %.2e max %.2e, residual %.1e\n", c.fitted.rms, c.fitted.max,
+              c.unfitted.rms, c.unfitted.max, c.solve_residual);
+  EXPECT_LT(c.fitted.rms * 5, c.unfitted.rms);
+  EXPECT_LT(c.fitted.rms, 1e-3);
+  EXPECT_LT(c.solve_residual, 1e-10);
+}
+
+TEST(Cage, WrittenCageReproducesTheReportedDeviation) {
+  // Round trip through OpenSubdiv: the cage written as OBJ, read back, evaluated again.
+  auto dir = tempDir("cage_rt");
+  auto m = mapMesh(makeFaceShell(6000, 7));
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = 800;
+  QuadMesh q = quadRemesh(m.mesh, m.map, loc, o);
+  Cage c = buildCage(m.mesh, m.map, loc, q, CageOptions{});
+  writeCageObj((dir / "cage.obj").string(), c.quads, c.points);
+  std::vector<Eigen::Vector3d> P;
+  std::vector<std::array<int, 4>> F;
+  readCage((dir / "cage.obj").string(), P, F);
+  ASSERT_EQ(P.size(), c.points.size());
+  ASSERT_EQ(F.size(), c.quads.quads.size());
+  for (size_t i = 0; i < F.size(); ++i) EXPECT_EQ(F[i], c.quads.quads[i]);
+  const CageDeviation again = limitDeviation(c.quads, P, m.mesh, loc);
+  EXPECT_NEAR(again.rms, c.fitted.rms, 1e-12);
+  EXPECT_NEAR(again.max, c.fitted.max, 1e-12);
+  EXPECT_LT(c.fitted.rms, c.unfitted.rms);
+  writeLimitObj((dir / "limit.obj").string(), c.quads, c.points, 2, m.map.log_rho);
+  EXPECT_TRUE(std::filesystem::exists(dir / "limit.obj"));
 }

@@ -12,6 +12,7 @@
 #include "slitmap/mesh_io.h"
 #include "slitmap/pipeline.h"
 #include "slitmap/quad_remesh.h"
+#include "slitmap/cage.h"
 #include "slitmap/report.h"
 
 namespace slitmap::cli {
@@ -183,6 +184,76 @@ int cmdQuad(const std::vector<std::string>& argv) {
                  {"degenerate", qq.degenerate},
                  {"nonmanifold", qq.nonmanifold},
                  {"slit_ends", "snapped to the nearest column"}};
+    writeJson(a.get("--json"), j);
+  }
+  return 0;
+}
+
+int cmdCage(const std::vector<std::string>& argv) {
+  std::set<std::string> values = kCommonValues;
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level"});
+  Args a("cage", argv, values, {"--quiet", "--no-fit"});
+  if (a.help()) {
+    std::printf("usage: slitmap cage MESH -o CAGE.obj [--quads N] [--no-fit] [--limit LIMIT.obj --level K] [options]\n\n"
+                "Catmull-Clark control cage for OpenSubdiv on the quad remesh, its control points fitted\n"
+                "(least squares over OpenSubdiv limit stencils) so the limit surface matches the input.\n\n"
+                "  --quads N        cage density (default 2000)\n"
+                "  --no-fit         keep the quad vertices as control points\n"
+                "  --limit FILE     also write the limit surface tessellated at --level K (default 3)\n"
+                "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
+                kCommonHelp);
+    return 0;
+  }
+  const std::string input = singleInput(a, "cage");
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty() || fileExtension(out) != "obj") throw InputError("cage: -o CAGE.obj is required");
+  checkOutputPath(out);
+  const std::string limit = a.get("--limit");
+  if (!limit.empty()) {
+    if (fileExtension(limit) != "obj") throw InputError(fileMessage(limit, "the limit surface is written as .obj"));
+    checkOutputPath(limit);
+  }
+  const int level = a.getInt("--level", 3);
+  if (level < 0 || level > 6) throw InputError("cage: --level must be between 0 and 6");
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  QuadOptions qo;
+  qo.quads = a.getLong("--quads", 2000);
+  if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
+  MapRequest req;
+  req.input = input;
+  readCommon(a, req.clean, req.topology);
+  req.map.outer = a.getInt("--outer", 0);
+  req.map.inner = a.getInt("--inner", 1);
+  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  Progress progress(a.has("--quiet"));
+  MapResult r = runSlitMap(req, progress);
+  const TriMesh& M = r.surface.clean.mesh;
+  progress.begin("quad");
+  DomainLocator loc(M, r.map);
+  QuadMesh q = quadRemesh(M, r.map, loc, qo);
+  progress.begin("cage_fit");
+  CageOptions co;
+  co.fit = !a.has("--no-fit");
+  Cage cage = buildCage(M, r.map, loc, q, co);
+  progress.begin("write");
+  writeCageObj(out, cage.quads, cage.points);
+  if (!limit.empty()) writeLimitObj(limit, cage.quads, cage.points, level, r.map.log_rho);
+  progress.end();
+  std::printf("%s: %zu control points, %zu faces; limit deviation (rel. diagonal) fitted RMS %.2e max %.2e, "
+              "unfitted RMS %.2e max %.2e\n",
+              out.c_str(), cage.points.size(), cage.quads.quads.size(), cage.fitted.rms, cage.fitted.max, cage.unfitted.rms,
+              cage.unfitted.max);
+  if (a.has("--json")) {
+    nlohmann::json j = mapReport(r, progress);
+    j["cage"] = {{"control_points", cage.points.size()},
+                 {"faces", cage.quads.quads.size()},
+                 {"fitted", !a.has("--no-fit")},
+                 {"samples", cage.samples},
+                 {"solve_residual", cage.solve_residual},
+                 {"deviation_fitted", {{"rms", cage.fitted.rms}, {"max", cage.fitted.max}}},
+                 {"deviation_unfitted", {{"rms", cage.unfitted.rms}, {"max", cage.unfitted.max}}},
+                 {"scheme", "catmark"},
+                 {"boundary_interpolation", "edge_and_corner"}};
     writeJson(a.get("--json"), j);
   }
   return 0;

@@ -30,6 +30,7 @@ const char* kUsage =
     "  export MESH -o M.glb  glTF 2.0 with the baked atlas textures embedded\n"
     "  run MESH -o D   the main job: map, atlas, glTF and one report\n"
     "  quad MESH -o Q  quad remesh from the iso-lines of the slit map\n"
+    "  cage MESH -o C  OpenSubdiv Catmull-Clark cage fitted to the scan (+ limit surface)\n"
     "  generate KIND   procedural meshes (samples, tests, benchmarks)\n";
 
 // Runs an image command from libslitmap_image.so, found next to this executable.
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
     if (cmd == "map") return slitmap::cli::cmdMap(args);
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
     if (cmd == "quad") return slitmap::cli::cmdQuad(args);
+    if (cmd == "cage") return slitmap::cli::cmdCage(args);
     if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run") return runImageCommand(cmd, args);
     std::fprintf(stderr, "slitmap: unknown command '%s' (try slitmap --help)\n", cmd.c_str());
     return 2;

@@ -1,0 +1,58 @@
+// Catmull-Clark control cages for OpenSubdiv, fitted to the scan.
+//
+// The quad remesh is the cage topology: a Far::TopologyRefiner (Catmull-Clark, boundary
+// interpolation EDGE_AND_CORNER, so rim and slit boundaries are boundaries and their valence-2
+// vertices corners). Every cage face is a ptex face; a point (s, t) of face f has slit
+// coordinates bilinear in the face's corner (u, v), so the input surface point that the limit
+// surface should pass through is known exactly through the shared domain. Fitting solves the
+// least-squares problem  min_P sum_k |sum_i w_ki P_i - x_k|^2  over the cage points P, with
+// w the rows of Far::LimitStencilTable at the cage vertices and at extra samples per face and
+// x_k the input points at the same (u, v); the normal equations (W^T W + eps I) P = W^T X are
+// solved with the project's sparse Cholesky, residual checked.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "slitmap/domain_locator.h"
+#include "slitmap/mesh.h"
+#include "slitmap/quad_remesh.h"
+
+namespace slitmap {
+
+struct CageOptions {
+  bool fit = true;
+  int samples_per_face = 3;  // s, t grid of fitting samples per face (plus the cage vertices)
+};
+
+struct CageDeviation {
+  double rms = 0, max = 0;  // limit surface vs input at dense samples, relative to the bbox diagonal
+};
+
+struct Cage {
+  QuadMesh quads;                       // topology and (u, v) of the cage vertices
+  std::vector<Eigen::Vector3d> points;  // control points (fitted, or the quad vertices)
+  CageDeviation fitted, unfitted;
+  double solve_residual = 0;
+  long samples = 0;
+};
+
+Cage buildCage(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadMesh& quads,
+               const CageOptions& options);
+
+// Limit-surface deviation of control points P over the cage topology (OpenSubdiv limit
+// stencils at a 5x5 grid per face) against the input at the same slit coordinates.
+CageDeviation limitDeviation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, const TriMesh& mesh,
+                             const DomainLocator& locator);
+
+// The limit surface tessellated at level K ((2^K + 1)^2 points per face, shared along
+// edges only by position) with (U, V) per vertex, as an OBJ of triangles.
+void writeLimitObj(const std::string& path, const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
+                   int level, double log_rho);
+
+// The cage as OBJ quads (no tags needed: EDGE_AND_CORNER boundary interpolation makes the
+// boundary valence-2 vertices corners by rule).
+void writeCageObj(const std::string& path, const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace slitmap

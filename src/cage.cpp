@@ -1,0 +1,220 @@
+#include "slitmap/cage.h"
+
+#include <opensubdiv/far/ptexIndices.h>
+#include <opensubdiv/far/stencilTableFactory.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+#include <opensubdiv/far/topologyRefinerFactory.h>
+
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "slitmap/atomic_file.h"
+#include "slitmap/error.h"
+#include "slitmap/sparse_solver.h"
+
+using namespace OpenSubdiv;
+
+namespace slitmap {
+
+namespace {
+
+std::unique_ptr<Far::TopologyRefiner> makeRefiner(const QuadMesh& Q) {
+  std::vector<int> verts_per_face(Q.quads.size(), 4), indices;
+  indices.reserve(Q.quads.size() * 4);
+  for (const auto& q : Q.quads) indices.insert(indices.end(), q.begin(), q.end());
+  Far::TopologyDescriptor desc;
+  desc.numVertices = int(Q.points.size());
+  desc.numFaces = int(Q.quads.size());
+  desc.numVertsPerFace = verts_per_face.data();
+  desc.vertIndicesPerFace = indices.data();
+  Sdc::Options sdc;
+  sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+  Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Options opts(Sdc::SCHEME_CATMARK, sdc);
+  std::unique_ptr<Far::TopologyRefiner> r(Far::TopologyRefinerFactory<Far::TopologyDescriptor>::Create(desc, opts));
+  if (!r) throw InternalError("OpenSubdiv rejected the cage topology");
+  r->RefineAdaptive(Far::TopologyRefiner::AdaptiveOptions(3));
+  return r;
+}
+
+// Slit coordinates of face point (s, t): bilinear in the corners, v unwrapped to corner 0.
+Eigen::Vector2d faceTau(const QuadMesh& Q, int f, double s, double t) {
+  Eigen::Vector2d c[4];
+  for (int k = 0; k < 4; ++k) {
+    c[k] = Q.tau[size_t(Q.quads[size_t(f)][size_t(k)])];
+    if (k > 0 && c[k].y() < c[0].y() - M_PI) c[k].y() += 2 * M_PI;
+  }
+  // Ptex parameterization of a quad: corner 0 at (0,0), 1 at (1,0), 2 at (1,1), 3 at (0,1).
+  return (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+}
+
+struct Samples {
+  std::vector<Far::LimitStencilTableFactory::LocationArray> arrays;
+  std::vector<std::vector<float>> s, t;
+  std::vector<Eigen::Vector2d> tau;
+};
+
+Samples gridSamples(const QuadMesh& Q, int n, bool include_corners) {
+  Samples S;
+  S.s.resize(Q.quads.size());
+  S.t.resize(Q.quads.size());
+  for (size_t f = 0; f < Q.quads.size(); ++f) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const float s = include_corners ? float(i) / float(n - 1) : (float(i) + 0.5f) / float(n);
+        const float t = include_corners ? float(j) / float(n - 1) : (float(j) + 0.5f) / float(n);
+        S.s[f].push_back(s);
+        S.t[f].push_back(t);
+        // The target is looked up a hair inside the face: on a slit row both sides of the
+        // hole share (u, v), and only the face knows which side it is on.
+        const double e = 1e-6;
+        S.tau.push_back(faceTau(Q, int(f), std::clamp(double(s), e, 1 - e), std::clamp(double(t), e, 1 - e)));
+      }
+  }
+  for (size_t f = 0; f < Q.quads.size(); ++f) {
+    Far::LimitStencilTableFactory::LocationArray a;
+    a.ptexIdx = int(f);  // a pure quad mesh: one ptex face per face
+    a.numLocations = int(S.s[f].size());
+    a.s = S.s[f].data();
+    a.t = S.t[f].data();
+    S.arrays.push_back(a);
+  }
+  return S;
+}
+
+Eigen::Vector3d surfaceAt(const DomainLocator& loc, const Eigen::Vector2d& tau) {
+  return loc.position(tau.x(), tau.y());
+}
+
+double diagonal(const QuadMesh& Q) {
+  Eigen::Vector3d lo = Q.points[0], hi = lo;
+  for (const auto& p : Q.points) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  return (hi - lo).norm();
+}
+
+}  // namespace
+
+CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
+                             const DomainLocator& loc) {
+  auto refiner = makeRefiner(Q);
+  Samples S = gridSamples(Q, 5, false);
+  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  CageDeviation d;
+  double sq = 0;
+  const int n = table->GetNumStencils();
+  const auto& sizes = table->GetSizes();
+  const auto& offsets = table->GetOffsets();
+  const auto& idx = table->GetControlIndices();
+  const auto& w = table->GetWeights();
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
+    const double e = (x - surfaceAt(loc, S.tau[size_t(k)])).norm();
+    sq += e * e;
+    d.max = std::max(d.max, e);
+  }
+  const double diag = diagonal(Q);
+  d.rms = std::sqrt(sq / std::max(1, n)) / diag;
+  d.max /= diag;
+  return d;
+}
+
+Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const QuadMesh& Q, const CageOptions& opt) {
+  Cage C;
+  C.quads = Q;
+  C.points = Q.points;
+  C.unfitted = limitDeviation(Q, C.points, M, loc);
+  if (!opt.fit) {
+    C.fitted = C.unfitted;
+    return C;
+  }
+  auto refiner = makeRefiner(Q);
+  // Samples: a grid per face including its corners (so every cage vertex's limit point is
+  // a row) plus interior points.
+  Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true);
+  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  const int rows = table->GetNumStencils(), cols = int(Q.points.size());
+  C.samples = rows;
+  std::vector<Eigen::Triplet<double>> trip;
+  const auto& sizes = table->GetSizes();
+  const auto& offsets = table->GetOffsets();
+  const auto& idx = table->GetControlIndices();
+  const auto& w = table->GetWeights();
+  Eigen::MatrixXd X(rows, 3);
+  for (int k = 0; k < rows; ++k) {
+    for (int j = 0; j < sizes[size_t(k)]; ++j)
+      trip.emplace_back(k, idx[size_t(offsets[size_t(k)] + j)], double(w[size_t(offsets[size_t(k)] + j)]));
+    X.row(k) = surfaceAt(loc, S.tau[size_t(k)]).transpose();
+  }
+  Eigen::SparseMatrix<double> W(rows, cols);
+  W.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SparseMatrix<double> N = (W.transpose() * W).pruned();
+  double trace = 0;
+  for (int i = 0; i < cols; ++i) trace += N.coeff(i, i);
+  Eigen::SparseMatrix<double> reg(cols, cols);
+  reg.setIdentity();
+  N += (1e-10 * trace / cols) * reg;
+  Eigen::SparseMatrix<double> lower = N.triangularView<Eigen::Lower>();
+  SpdSolver solver;
+  solver.factorize(lower);
+  const Eigen::MatrixXd B = W.transpose() * X;
+  for (int c = 0; c < 3; ++c) {
+    double res = 0;
+    const Eigen::VectorXd x = solver.solve(B.col(c), &res);
+    C.solve_residual = std::max(C.solve_residual, res);
+    for (int i = 0; i < cols; ++i) C.points[size_t(i)][c] = x[i];
+  }
+  C.fitted = limitDeviation(Q, C.points, M, loc);
+  return C;
+}
+
+void writeCageObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
+    std::fprintf(f, "# slitmap %s Catmull-Clark cage (OpenSubdiv: CATMARK, boundary EDGE_AND_CORNER)\n", SLITMAP_VERSION);
+    for (const auto& p : P) std::fprintf(f, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+    for (const auto& q : Q.quads) std::fprintf(f, "f %d %d %d %d\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+    const bool bad = std::ferror(f) != 0;
+    std::fclose(f);
+    if (bad) throw InputError(fileMessage(path, "write failed"));
+  });
+}
+
+void writeLimitObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, int level,
+                   double log_rho) {
+  if (level < 0 || level > 6) throw InputError("--level must be between 0 and 6");
+  auto refiner = makeRefiner(Q);
+  const int n = (1 << level) + 1;
+  Samples S = gridSamples(Q, n, true);
+  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  const auto& sizes = table->GetSizes();
+  const auto& offsets = table->GetOffsets();
+  const auto& idx = table->GetControlIndices();
+  const auto& w = table->GetWeights();
+  writeAtomically(path, [&](const std::string& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
+    std::fprintf(f, "# slitmap %s limit surface, level %d, (U, V) = slit coordinates\n", SLITMAP_VERSION, level);
+    for (int k = 0; k < table->GetNumStencils(); ++k) {
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
+      std::fprintf(f, "v %.17g %.17g %.17g\n", x.x(), x.y(), x.z());
+    }
+    for (const auto& t : S.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI), t.x() / log_rho);
+    for (size_t face = 0; face < Q.quads.size(); ++face) {
+      const int base = int(face) * n * n + 1;
+      for (int i = 0; i + 1 < n; ++i)
+        for (int j = 0; j + 1 < n; ++j) {
+          const int a = base + i * n + j, b = base + (i + 1) * n + j, c = base + (i + 1) * n + j + 1, d = base + i * n + j + 1;
+          // (s, t) = (i, j): counter-clockwise as the cage face.
+          std::fprintf(f, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, b, b, c, c, a, a, c, c, d, d);
+        }
+    }
+    std::fclose(f);
+  });
+}
+
+}  // namespace slitmap
