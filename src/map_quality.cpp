@@ -96,25 +96,6 @@ MapQuality measureMapQuality(const TriMesh& M, const std::vector<Eigen::Vector2d
   return Q;
 }
 
-std::vector<FaceHandle> flippedFaces(const TriMesh& M, const std::vector<Eigen::Vector2d>& coords) {
-  std::vector<double> dets;
-  dets.reserve(M.n_faces());
-  double total = 0;
-  for (auto f : M.faces()) {
-    Eigen::Vector2d q[3];
-    int k = 0;
-    for (auto h : M.fh_range(f)) q[k++] = coords[size_t(h.idx())];
-    const double d = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
-    dets.push_back(d);
-    total += std::abs(d);
-  }
-  const double thr = dets.empty() ? 0 : 1e-12 * total / double(dets.size());
-  std::vector<FaceHandle> out;
-  for (size_t i = 0; i < dets.size(); ++i)
-    if (dets[i] < -thr) out.push_back(FaceHandle(int(i)));
-  return out;
-}
-
 double cauchyRiemannResidual(const TriMesh& M, const std::vector<Eigen::Vector2d>& tau) {
   double num = 0, den = 0;
   forEachTriangle(M, tau, [&](const TriFrame& t) {

@@ -162,7 +162,7 @@ void cutAlongCycle(TriMesh& M, const std::vector<VertexHandle>& cycle) {
 }
 
 // Edges considered by the Delaunay repair: those touching a boundary vertex.
-bool round_filter(const TriMesh& M, VertexHandle a, VertexHandle b, int) { return M.is_boundary(a) || M.is_boundary(b); }
+bool touchesBoundary(const TriMesh& M, VertexHandle a, VertexHandle b) { return M.is_boundary(a) || M.is_boundary(b); }
 
 bool puncturable(const TriMesh& M, VertexHandle v) {
   if (M.is_boundary(v)) return false;
@@ -448,7 +448,7 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
       if (M.is_boundary(e)) continue;
       auto h0 = M.halfedge_handle(e, 0), h1 = M.halfedge_handle(e, 1);
       const auto a = M.from_vertex_handle(h0), b = M.to_vertex_handle(h0);
-      if (!round_filter(M, a, b, round)) continue;
+      if (!touchesBoundary(M, a, b)) continue;
       double w = 0;
       for (auto h : {h0, h1}) {
         const auto& p = M.point(M.from_vertex_handle(h));

@@ -31,9 +31,6 @@ struct MapQuality {
 // coords: indexed by half-edge (corner at to_vertex of a face half-edge).
 MapQuality measureMapQuality(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& coords);
 
-// Faces whose image has negative orientation (det J < 0, beyond the degeneracy threshold).
-std::vector<FaceHandle> flippedFaces(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& coords);
-
 // Discrete Cauchy-Riemann residual of tau = u + i v: sqrt(sum_T A_T |grad v - n x grad u|^2)
 // / sqrt(sum_T A_T |grad u|^2), with per-triangle P1 gradients.
 double cauchyRiemannResidual(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& tau);
