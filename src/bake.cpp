@@ -149,6 +149,16 @@ void DomainTransferEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsig
   src_.evaluate(hit.face, hit.bary.cast<float>(), needs, out);
 }
 
+void RetargetEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs, SurfacePoint& out) const {
+  frame_.evaluate(face, w, needs & ~unsigned(kNeedColor), out);
+  if (needs & (kNeedColor | kNeedFrame)) {
+    SurfacePoint s;
+    source_.evaluate(face, w, (needs & kNeedColor) | kNeedSmoothNormal, s);
+    out.color = s.color;
+    if (needs & kNeedFrame) out.normal_detail = s.normal_smooth;
+  }
+}
+
 namespace {
 
 int channelsOf(const std::string& bake) { return bake == "scale" ? 1 : 3; }

@@ -183,8 +183,7 @@ void writeCageObj(const std::string& path, const QuadMesh& Q, const std::vector<
   });
 }
 
-void writeLimitObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, int level,
-                   double log_rho) {
+Tessellation limitTessellation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, int level) {
   if (level < 0 || level > 6) throw InputError("--level must be between 0 and 6");
   auto refiner = makeRefiner(Q);
   const int n = (1 << level) + 1;
@@ -194,26 +193,40 @@ void writeLimitObj(const std::string& path, const QuadMesh& Q, const std::vector
   const auto& offsets = table->GetOffsets();
   const auto& idx = table->GetControlIndices();
   const auto& w = table->GetWeights();
+  Tessellation T;
+  for (int k = 0; k < table->GetNumStencils(); ++k) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
+    T.points.push_back(x);
+  }
+  T.tau = S.tau;
+  for (size_t face = 0; face < Q.quads.size(); ++face) {
+    const int base = int(face) * n * n;
+    for (int i = 0; i + 1 < n; ++i)
+      for (int j = 0; j + 1 < n; ++j) {
+        // Sample (i, j) is (s, t) = (i, j) / (n - 1): counter-clockwise as the cage face.
+        const int a = base + i * n + j, b = base + (i + 1) * n + j, c = base + (i + 1) * n + j + 1, d = base + i * n + j + 1;
+        T.triangles.push_back({a, b, c});
+        T.triangles.push_back({a, c, d});
+      }
+  }
+  return T;
+}
+
+void writeLimitObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, int level,
+                   double log_rho) {
+  const Tessellation T = limitTessellation(Q, P, level);
   writeAtomically(path, [&](const std::string& tmp) {
     FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
     std::fprintf(f, "# slitmap %s limit surface, level %d, (U, V) = slit coordinates\n", SLITMAP_VERSION, level);
-    for (int k = 0; k < table->GetNumStencils(); ++k) {
-      Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
-      std::fprintf(f, "v %.17g %.17g %.17g\n", x.x(), x.y(), x.z());
-    }
-    for (const auto& t : S.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI), t.x() / log_rho);
-    for (size_t face = 0; face < Q.quads.size(); ++face) {
-      const int base = int(face) * n * n + 1;
-      for (int i = 0; i + 1 < n; ++i)
-        for (int j = 0; j + 1 < n; ++j) {
-          const int a = base + i * n + j, b = base + (i + 1) * n + j, c = base + (i + 1) * n + j + 1, d = base + i * n + j + 1;
-          // (s, t) = (i, j): counter-clockwise as the cage face.
-          std::fprintf(f, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, b, b, c, c, a, a, c, c, d, d);
-        }
-    }
+    for (const auto& x : T.points) std::fprintf(f, "v %.17g %.17g %.17g\n", x.x(), x.y(), x.z());
+    for (const auto& t : T.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI), t.x() / log_rho);
+    for (const auto& t : T.triangles)
+      std::fprintf(f, "f %d/%d %d/%d %d/%d\n", t[0] + 1, t[0] + 1, t[1] + 1, t[1] + 1, t[2] + 1, t[2] + 1);
+    const bool bad = std::ferror(f) != 0;
     std::fclose(f);
+    if (bad) throw InputError(fileMessage(path, "write failed"));
   });
 }
 

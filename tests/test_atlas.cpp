@@ -321,7 +321,8 @@ TEST(Export, BadInputs) {
   auto dir = tempDir("export_bad");
   const std::string m = sample("planar_three_holes.obj");
   struct Bad { std::string args, needle; };
-  for (const Bad& b : {Bad{"-o " + (dir / "x.glb").string() + " --surface limit", "quad remesh"},
+  for (const Bad& b : {Bad{"-o " + (dir / "x.glb").string() + " --surface sphere", "must be original, quad or limit"},
+                       Bad{"-o " + (dir / "x.glb").string() + " --surface limit --quads 0", "--quads must be positive"},
                        Bad{"-o " + (dir / "x.glb").string() + " --bake color,position", "color and normal only"},
                        Bad{"-o " + (dir / "x.glb").string() + " --bake sparkle", "unknown bake"},
                        Bad{"-o " + (dir / "nodir" / "x.glb").string(), "folder does not exist"},
@@ -337,12 +338,16 @@ TEST(Run, MainJobWritesEveryStage) {
   auto dir = tempDir("run");
   RunResult r = runCli("run " + sample("face_shell.obj") + " -o " + (dir / "out").string() + " --size 512");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"map.obj", "model.glb", "report.json", "atlas/atlas.obj", "atlas/color.png", "atlas/normal.png"})
+  for (const char* f : {"map.obj", "model.glb", "model_limit.glb", "quad.obj", "cage.obj", "limit.obj", "report.json",
+                        "atlas/atlas.obj", "atlas/color.png", "atlas/normal.png"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
   EXPECT_NE(r.err.find("bake"), std::string::npos);  // progress lines per stage
   auto j = nlohmann::json::parse(readBytes(dir / "out" / "report.json"));
-  for (const char* k : {"boundaries", "fingerprint", "quality", "atlas", "gltf", "timing_s"}) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"boundaries", "fingerprint", "quality", "atlas", "gltf", "quad", "cage", "limit", "timing_s"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_LT(j["cage"]["deviation_fitted_rms"].get<double>(), j["cage"]["deviation_unfitted_rms"].get<double>());
   expectValidGltf((dir / "out" / "model.glb").string());
+  expectValidGltf((dir / "out" / "model_limit.glb").string());
 }
 
 TEST(Export, RendersTexturedInThreeJs) {
@@ -403,4 +408,18 @@ TEST(Atlas, TransferThroughTheDomainMatchesTheDirectBake) {
     worst = std::max(worst, double(std::abs(a.images.at("color").pixels[i] - t.images.at("color").pixels[i])));
   std::printf("direct vs domain transfer: max difference %.2e\n", worst);
   EXPECT_LT(worst, 2e-3);
+}
+
+TEST(Export, QuadAndLimitSurfacesAreValidAndTextured) {
+  auto dir = tempDir("export_derived");
+  for (const char* surface : {"quad", "limit"}) {
+    const std::string glb = (dir / (std::string(surface) + ".glb")).string();
+    RunResult r = runCli("export " + sample("face_shell.obj") + " -o " + glb + " --surface " + surface + " --size 512 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << surface << ": " << r.err;
+    expectValidGltf(glb);
+    // The texture was baked onto the derived surface: reading it back gives UVs and an image.
+    SourceMesh back = readMesh(glb);
+    EXPECT_FALSE(back.corner_uv.empty()) << surface;
+    EXPECT_FALSE(back.base_color.bytes.empty()) << surface;
+  }
 }

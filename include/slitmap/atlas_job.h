@@ -29,6 +29,7 @@ struct AtlasResult {
   std::string texture_used;        // the base-colour image sampled, if any
   std::vector<std::string> files;  // written, in order
   std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake
+  Image texture;                   // the source base colour (linear), if one was sampled
 };
 
 // Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake

@@ -94,6 +94,20 @@ class DomainTransferEvaluator : public SurfaceEvaluator {
   const SurfaceEvaluator& src_;
 };
 
+// Bakes a target surface (a quad remesh, a limit surface) from a source scan through the
+// shared domain: the target's own smooth normal and tangent frame (its MeshEvaluator), the
+// source's colour and its interpolated normal as the detail normal to encode in that frame.
+class RetargetEvaluator : public SurfaceEvaluator {
+ public:
+  RetargetEvaluator(const MeshEvaluator& target_frame, const DomainTransferEvaluator& source)
+      : frame_(target_frame), source_(source) {}
+  void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const override;
+
+ private:
+  const MeshEvaluator& frame_;
+  const DomainTransferEvaluator& source_;
+};
+
 struct BakeRequest {
   std::vector<std::string> bakes{"color"};
   int samples = 4;

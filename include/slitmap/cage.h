@@ -46,6 +46,15 @@ Cage buildCage(const TriMesh& mesh, const SlitMap& map, const DomainLocator& loc
 CageDeviation limitDeviation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, const TriMesh& mesh,
                              const DomainLocator& locator);
 
+// The limit surface tessellated at level K: (2^K + 1)^2 points per face with their slit
+// coordinates (v unwrapped per face), two triangles per grid cell.
+struct Tessellation {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> tau;
+  std::vector<std::array<int, 3>> triangles;
+};
+Tessellation limitTessellation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, int level);
+
 // The limit surface tessellated at level K ((2^K + 1)^2 points per face, shared along
 // edges only by position) with (U, V) per vertex, as an OBJ of triangles.
 void writeLimitObj(const std::string& path, const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,

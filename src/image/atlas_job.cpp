@@ -69,6 +69,7 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   R.bake = bakeAtlas(M, R.layout, eval, req.bake);
   R.vertex_normals = eval.vertexNormals();
   R.vertex_tangents = eval.vertexTangents();
+  R.texture = std::move(texture);  // kept for bakes of derived surfaces
   return R;
 }
 

@@ -13,6 +13,8 @@
 #include "slitmap/atlas_job.h"
 #include "slitmap/export_job.h"
 #include "slitmap/mapped_mesh_io.h"
+#include "slitmap/quad_remesh.h"
+#include "slitmap/domain_locator.h"
 #include <filesystem>
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
@@ -27,7 +29,8 @@ namespace {
 
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
-                                            "--puncture", "--ordering", "--texture", "--threads", "--surface"};
+                                            "--puncture", "--ordering", "--texture", "--threads", "--surface",
+                                            "--quads", "--level"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
 void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes) {
@@ -99,7 +102,11 @@ int cmdExport(const std::vector<std::string>& argv) {
         "NORMAL, TANGENT, TEXCOORD_0, indices, a metallic-roughness material with the baked\n"
         "textures (embedded PNGs in .glb; .gltf writes .bin and PNGs beside it), sampler wrapS\n"
         "REPEAT, wrapT CLAMP_TO_EDGE.\n\n"
-        "  --surface S     original (default); quad and limit need the quad/cage stage\n"
+        "  --surface S     original (default), quad (the quad remesh) or limit (the fitted\n"
+        "                  Catmull-Clark cage's limit surface); quad and limit are baked through\n"
+        "                  the shared domain in the exact layout (no slit gap)\n"
+        "  --quads N       quad / cage density for quad and limit (default 2000)\n"
+        "  --level K       limit tessellation level (default 3)\n"
         "  --bake LIST     color,normal (default both)\n"
         "  --size N --aspect 1 --samples S --slit-gap PX --depth 8|16 --texture F --texture-flip-v\n"
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O --threads T\n"
@@ -110,6 +117,8 @@ int cmdExport(const std::vector<std::string>& argv) {
   ExportRequest req;
   readAtlasFlags(a, req.atlas, "color,normal");
   req.surface = a.get("--surface", "original");
+  req.quads = a.getLong("--quads", 2000);
+  req.level = a.getInt("--level", 3);
   req.output = a.has("-o") ? a.get("-o") : a.get("--output");
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   Progress progress(a.has("--quiet"));
@@ -126,14 +135,16 @@ int cmdRun(const std::vector<std::string>& argv) {
     std::printf(
         "usage: slitmap run MESH -o OUT_DIR [options]\n\n"
         "The main job: slit map (OUT_DIR/map.obj), atlas with colour and normal bakes\n"
-        "(OUT_DIR/atlas/), glTF of the original surface (OUT_DIR/model.glb) and one report of\n"
-        "every stage (OUT_DIR/report.json), with a progress line per stage and a summary.\n"
-        "The quad remesh, cage and limit surface stages come with the next version.\n"
-        "Options: those of atlas (default --bake color,normal).\n");
+        "(OUT_DIR/atlas/), quad remesh (quad.obj, 4 x --quads quads), fitted Catmull-Clark cage\n"
+        "(cage.obj, --quads faces, default 2000) and its limit surface (limit.obj, --level K,\n"
+        "default 3), GLBs of the original and the limit surface (model.glb, model_limit.glb) and\n"
+        "one report of every stage (report.json), with a progress line per stage and a summary.\n"
+        "Options: those of atlas (default --bake color,normal), --quads N, --level K.\n");
     return 0;
   }
   AtlasRequest req;
   readAtlasFlags(a, req, "color,normal");
+  nlohmann::json lim_quad_json;
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   req.out_dir = (std::filesystem::path(out) / "atlas").string();
   checkAtlasOutput(out);
@@ -149,11 +160,39 @@ int cmdRun(const std::vector<std::string>& argv) {
   writeAtlasFiles(req, r, progress);
   progress.begin("gltf");
   const GltfStats g = writeAtlasGltf((std::filesystem::path(out) / "model.glb").string(), r, req.normal_depth);
-  progress.end();
+  // Derived surfaces: quad remesh (quad.obj), cage (cage.obj) and its limit surface
+  // (limit.obj, model_limit.glb), all baked through the shared domain.
+  const long quads = a.getLong("--quads", 2000);
+  const int level = a.getInt("--level", 3);
+  if (quads <= 0) throw InputError("run: --quads must be positive");
+  // The derived surfaces need the map, the source texture and the image size of `r`; their
+  // own layout is the exact conformal one (no slit gap), built from their coordinates.
+  const DerivedSurfaceStats lim = exportDerivedSurface("limit", r, req, quads, level,
+                                                       (std::filesystem::path(out) / "model_limit.glb").string(), progress, out);
+  QuadOptions qo;
+  qo.quads = 4 * quads;
+  {
+    progress.begin("quad");
+    DomainLocator loc(r.map.surface.clean.mesh, r.map.map);
+    QuadMesh q = quadRemesh(r.map.surface.clean.mesh, r.map.map, loc, qo);
+    writeQuadObj((std::filesystem::path(out) / "quad.obj").string(), q, r.map.map.log_rho);
+    const QuadQuality qq = measureQuads(q, r.map.surface.clean.mesh, loc);
+    progress.end();
+    lim_quad_json = {{"file", (std::filesystem::path(out) / "quad.obj").string()}, {"quads", qq.quads},
+                     {"irregular_vertices", qq.irregular_vertices}, {"flipped", qq.flipped}, {"nonmanifold", qq.nonmanifold},
+                     {"corner_angle_deg", {{"min", qq.angle_min}, {"mean", qq.angle_mean}, {"max", qq.angle_max}}},
+                     {"hausdorff_rel", qq.hausdorff}};
+  }
   nlohmann::json j = atlasReport(r, progress);
   j["gltf"] = {{"file", (std::filesystem::path(out) / "model.glb").string()}, {"vertices", g.vertices},
                {"triangles", g.triangles}, {"index_bits", g.index32 ? 32 : 16}, {"bytes", g.bytes}};
-  j["stages_not_run"] = {"quad", "cage", "limit", "limit_gltf"};
+  j["quad"] = lim_quad_json;
+  j["cage"] = {{"file", (std::filesystem::path(out) / "cage.obj").string()}, {"faces", lim.quads},
+               {"control_points", lim.control_points}, {"deviation_fitted_rms", lim.fitted_rms},
+               {"deviation_unfitted_rms", lim.unfitted_rms}};
+  j["limit"] = {{"obj", (std::filesystem::path(out) / "limit.obj").string()},
+                {"glb", (std::filesystem::path(out) / "model_limit.glb").string()}, {"level", level},
+                {"triangles", lim.gltf.triangles}, {"bytes", lim.gltf.bytes}};
   writeJson((std::filesystem::path(out) / "report.json").string(), j);
   std::printf("run: log rho %.6g, %zu loops, flipped %ld; atlas %dx%d coverage %.4f%%; model.glb %zu triangles, %zu bytes; "
               "%.2f s, %s\n",
