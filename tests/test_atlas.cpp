@@ -310,6 +310,7 @@ TEST(Export, RoundTripRebakesTheSameAtlas) {
   auto dir = tempDir("export_rt");
   ASSERT_EQ(runCli("atlas " + sample("face_shell.obj") + " -o " + (dir / "a").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
   ASSERT_EQ(runCli("export " + sample("face_shell.obj") + " -o " + (dir / "m.glb").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
+  expectValidGltf((dir / "m.glb").string());
   RunResult again = runCli("atlas " + (dir / "m.glb").string() + " -o " + (dir / "b").string() + " --size 512 --slit-gap 0 --samples 1 --quiet");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const ImageComparison c = compareImages((dir / "a" / "color.png").string(), (dir / "b" / "color.png").string(), 0.1);
@@ -359,6 +360,7 @@ TEST(Export, RendersTexturedInThreeJs) {
   auto dir = tempDir("render");
   const std::string glb = (dir / "face.glb").string(), png = (dir / "shot.png").string();
   ASSERT_EQ(runCli("export " + sample("face_shell.obj") + " -o " + glb + " --size 1024 --quiet").exit_code, 0);
+  expectValidGltf(glb);
   const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/render.mjs " + glb + " " + png +
                           " 512 > " + png + ".log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << readBytes(png + ".log");
