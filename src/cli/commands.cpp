@@ -35,6 +35,28 @@ void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
   for (const auto& p : a.all("--puncture")) topo.punctures.push_back(parsePoint("--puncture", p));
 }
 
+// The -o path of map and quad: required, .obj or .ply, writable; and the --json path.
+std::string meshOutput(const Args& a, const char* cmd) {
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty()) throw InputError(std::string(cmd) + ": -o OUT.obj|OUT.ply is required");
+  const std::string ext = fileExtension(out);
+  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
+  checkOutputPath(out);
+  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  return out;
+}
+
+// The map part of a request: cleaning, topology, loops and ordering flags.
+MapRequest mapRequest(const Args& a, const std::string& input) {
+  MapRequest req;
+  req.input = input;
+  readCommon(a, req.clean, req.topology);
+  req.map.outer = a.getInt("--outer", 0);
+  req.map.inner = a.getInt("--inner", 1);
+  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  return req;
+}
+
 std::string singleInput(const Args& a, const char* cmd) {
   if (a.positional().size() != 1)
     throw InputError(std::string(cmd) + ": expected exactly one mesh file (see slitmap " + cmd + " --help)");
@@ -91,22 +113,12 @@ int cmdMap(const std::vector<std::string>& argv) {
     return 0;
   }
   const std::string input = singleInput(a, "map");
-  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
-  if (out.empty()) throw InputError("map: -o OUT.obj|OUT.ply is required");
-  const std::string ext = fileExtension(out);
-  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
-  checkOutputPath(out);
-  if (a.has("--json")) checkOutputPath(a.get("--json"));
-  MapRequest req;
-  req.input = input;
-  readCommon(a, req.clean, req.topology);
+  const std::string out = meshOutput(a, "map");
+  MapRequest req = mapRequest(a, input);
   const std::string domain = a.get("--domain", "parallel");
   if (domain == "parallel") req.domain = Domain::Parallel;
   else if (domain == "circular") req.domain = Domain::Circular;
   else throw InputError("map: --domain must be parallel or circular, got '" + domain + "'");
-  req.map.outer = a.getInt("--outer", 0);
-  req.map.inner = a.getInt("--inner", 1);
-  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   Progress progress(a.has("--quiet"));
   MapResult r = runSlitMap(req, progress);
   progress.begin("write");
@@ -135,24 +147,14 @@ int cmdQuad(const std::vector<std::string>& argv) {
     return 0;
   }
   const std::string input = singleInput(a, "quad");
-  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
-  if (out.empty()) throw InputError("quad: -o QUAD.obj|QUAD.ply is required");
-  const std::string ext = fileExtension(out);
-  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
-  checkOutputPath(out);
-  if (a.has("--json")) checkOutputPath(a.get("--json"));
+  const std::string out = meshOutput(a, "quad");
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
-  MapRequest req;
-  req.input = input;
-  readCommon(a, req.clean, req.topology);
-  req.map.outer = a.getInt("--outer", 0);
-  req.map.inner = a.getInt("--inner", 1);
-  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
   MapResult r = runSlitMap(req, progress);
   const TriMesh& M = r.surface.clean.mesh;
@@ -219,12 +221,7 @@ int cmdCage(const std::vector<std::string>& argv) {
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 2000);
   if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
-  MapRequest req;
-  req.input = input;
-  readCommon(a, req.clean, req.topology);
-  req.map.outer = a.getInt("--outer", 0);
-  req.map.inner = a.getInt("--inner", 1);
-  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
   MapResult r = runSlitMap(req, progress);
   const TriMesh& M = r.surface.clean.mesh;
