@@ -28,6 +28,40 @@ Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
   for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
   return p;
 }
+// Vector area of the surface patch a quad replaces: 1/2 * closed integral of x cross dx
+// along the patch boundary (Stokes: the integral of the unit normal over the patch), the
+// boundary being the four iso-line pieces between the quad's corners traced on the input
+// at kSteps points each, a hair inside the quad so slit rows resolve to the quad's side.
+// This is the patch's mean orientation, robust to the scan's triangle-normal noise.
+Eigen::Vector3d patchVectorArea(const QuadMesh& Q, const std::array<int, 4>& f, const TriMesh& M,
+                                const DomainLocator& loc) {
+  constexpr int kSteps = 4;
+  Eigen::Vector2d c[4];
+  for (int k = 0; k < 4; ++k) {
+    c[k] = Q.tau[size_t(f[size_t(k)])];
+    if (k > 0 && c[k].y() < c[0].y() - M_PI) c[k].y() += kTwoPi;
+  }
+  auto at = [&](double s, double t) {
+    const double e = 1e-6;
+    s = std::clamp(s, e, 1 - e);
+    t = std::clamp(t, e, 1 - e);
+    const Eigen::Vector2d p = (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+    const DomainHit h = loc.locate(p.x(), p.y());
+    return h.face < 0 ? Eigen::Vector3d::Zero().eval() : pointAt(M, h);
+  };
+  const double corner[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), first = at(0, 0), prev = first;
+  for (int k = 0; k < 4; ++k)
+    for (int i = 1; i <= kSteps; ++i) {
+      const double w = double(i) / kSteps;
+      const Eigen::Vector3d x = k == 3 && i == kSteps ? first
+                                                      : at((1 - w) * corner[k][0] + w * corner[k + 1][0],
+                                                           (1 - w) * corner[k][1] + w * corner[k + 1][1]);
+      a += prev.cross(x);
+      prev = x;
+    }
+  return 0.5 * a;
+}
 }  // namespace
 
 QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
@@ -46,7 +80,33 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   if (double(m) * std::max(1.0, H / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
   const double dv = kTwoPi / m;
 
-  // Level rows (u from 0 down to log rho); slits at (almost) the same level share a row.
+  // Columns of slit k: its ends snapped to the nearest column, at least two columns apart so
+  // the slit keeps a vertex on each side and the hole survives (a slit narrower than a column).
+  auto slitColumns = [&](int k) {
+    long js = std::lround(S.v_min[size_t(k)] / dv), je = std::lround(S.v_max[size_t(k)] / dv);
+    if (je < js + 2) {
+      const double mid = 0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]) / dv;
+      js = long(std::floor(mid)) - (mid - std::floor(mid) < 0.5 ? 1 : 0);
+      je = js + 2;
+    }
+    if (je - js >= m) je = js + m - 1;
+    return std::pair<long, long>(js, je);
+  };
+  // Do two slits' column ranges [js, je] (cyclic) share a column?
+  auto columnsMeet = [&](int a, int b) {
+    const auto [as, ae] = slitColumns(a);
+    const auto [bs, be] = slitColumns(b);
+    std::vector<char> used(size_t(m), 0);
+    for (long j = as; j <= ae; ++j) used[size_t(((j % m) + m) % m)] = 1;
+    for (long j = bs; j <= be; ++j)
+      if (used[size_t(((j % m) + m) % m)]) return true;
+    return false;
+  };
+
+  // Level rows (u from 0 down to log rho). Slits at (almost) the same level share a row; so do
+  // slits within a quarter of a row of each other whose columns do not meet (the two eyes of
+  // a face scan): the row is then *snapped* — each slit's vertices keep their own level, so
+  // the holes are exact, and the grid gets no sliver band between the two levels.
   struct Level { double u; std::vector<int> slits; };
   std::vector<Level> levels{{0.0, {}}};
   std::vector<int> slit_ids;
@@ -54,7 +114,14 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     if (S.role[k] == LoopRole::Slit) slit_ids.push_back(int(k));
   std::sort(slit_ids.begin(), slit_ids.end(), [&](int a, int b) { return S.level[size_t(a)] > S.level[size_t(b)]; });
   for (int k : slit_ids) {
-    if (std::abs(levels.back().u - S.level[size_t(k)]) <= 1e-12 * H) levels.back().slits.push_back(k);
+    Level& last = levels.back();
+    const double gap = std::abs(last.u - S.level[size_t(k)]);
+    bool merge = gap <= 1e-12 * H;
+    if (!merge && levels.size() > 1 && gap <= 0.25 * dv) {
+      merge = true;
+      for (int other : last.slits) merge = merge && !columnsMeet(k, other);
+    }
+    if (merge) last.slits.push_back(k);
     else levels.push_back({S.level[size_t(k)], {k}});
   }
   levels.push_back({S.log_rho, {}});
@@ -76,21 +143,20 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   const int R = int(row_u.size());
   Q.rows = R;
 
-  // Per slit row: which columns lie strictly inside a slit (two vertex copies) and which are
-  // its ends (one vertex, snapped to the nearest column).
+  // Per slit row: which columns lie strictly inside a slit (two vertex copies), and the level
+  // of each column's vertex (its slit's own level on a snapped row).
   std::vector<std::vector<char>> inside(size_t(R), std::vector<char>(size_t(m), 0));
+  std::vector<std::vector<double>> vertex_u{static_cast<size_t>(R)};
   for (int r = 0; r < R; ++r) {
+    vertex_u[size_t(r)].assign(size_t(m), row_u[size_t(r)]);
     if (row_level[size_t(r)] < 0) continue;
     for (int k : levels[size_t(row_level[size_t(r)])].slits) {
-      long js = std::lround(S.v_min[size_t(k)] / dv), je = std::lround(S.v_max[size_t(k)] / dv);
-      // At least two columns, so the slit keeps a vertex on each side and the hole survives.
-      if (je < js + 2) {
-        const double mid = 0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]) / dv;
-        js = long(std::floor(mid)) - (mid - std::floor(mid) < 0.5 ? 1 : 0);
-        je = js + 2;
+      const auto [js, je] = slitColumns(k);
+      for (long j = js; j <= je; ++j) {
+        const size_t jj = size_t(((j % m) + m) % m);
+        if (j > js && j < je) inside[size_t(r)][jj] = 1;
+        vertex_u[size_t(r)][jj] = S.level[size_t(k)];
       }
-      if (je - js >= m) je = js + m - 1;
-      for (long j = js + 1; j < je; ++j) inside[size_t(r)][size_t(((j % m) + m) % m)] = 1;
     }
   }
   // Vertices: id[r][j][side], side 1 = the copy facing up (larger V, smaller u).
@@ -105,7 +171,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   };
   for (int r = 0; r < R; ++r)
     for (int j = 0; j < m; ++j) {
-      const double u = row_u[size_t(r)], v = j * dv;
+      const double u = vertex_u[size_t(r)][size_t(j)], v = j * dv;
       auto& ids = id[size_t(r) * size_t(m) + size_t(j)];
       // Boundary rows are probed just inside the rectangle.
       const double probe = r == 0 ? u - delta : r == R - 1 ? u + delta : u;
@@ -200,7 +266,8 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       const double d = std::abs((c - s).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
       sq += d * d;
       q.hausdorff = std::max(q.hausdorff, d);
-      if ((n1 + n2).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+      // Flipped: the quad faces against the surface patch it replaces (vector areas).
+      if ((n1 + n2).dot(patchVectorArea(Q, f, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
     }
   }
   q.angle_mean = corners ? angle_sum / double(corners) : 0;

@@ -85,6 +85,41 @@ TEST(Quad, CircleDomainHasTwoIrregularVerticesPerSlit) {
   EXPECT_EQ(loops, 4);
 }
 
+TEST(Quad, SlitsAtAlmostTheSameLevelShareOneSnappedRow) {
+  // Two mirrored holes (the eyes of a face scan): their slit levels differ only by the
+  // discretization, far less than a row. They share one row, each slit keeps its own level
+  // (exact holes), and no sliver band appears between the two levels.
+  auto m = mapMesh(meshPlanarDomain(circleCurve({0, 0}, 1.0),
+                                    {circleCurve({0, 0}, 0.25), circleCurve({0.6, 0}, 0.1), circleCurve({-0.6, 0}, 0.1)},
+                                    0.03));
+  std::vector<double> slit_levels;
+  for (size_t k = 0; k < m.map.role.size(); ++k)
+    if (m.map.role[k] == LoopRole::Slit) slit_levels.push_back(m.map.level[k]);
+  ASSERT_EQ(slit_levels.size(), 2u);
+  const double gap = std::abs(slit_levels[0] - slit_levels[1]);
+  Remeshed r = remesh(m, 3000);
+  const double dv = 2 * M_PI / r.q.columns;
+  ASSERT_GT(gap, 1e-12);
+  ASSERT_LT(gap, 0.25 * dv);
+  EXPECT_EQ(r.quality.irregular_vertices, 4);
+  EXPECT_EQ(r.quality.flipped, 0);
+  EXPECT_EQ(r.quality.nonmanifold, 0);
+  EXPECT_LT(r.quality.hausdorff, 1e-9);
+  // Each slit has its vertices at its own level; the rows are at least half a column apart.
+  for (double level : slit_levels) {
+    long on = 0;
+    for (const auto& t : r.q.tau) on += t.x() == level ? 1 : 0;
+    EXPECT_GE(on, 3) << level;
+  }
+  std::set<double> rows;
+  for (const auto& t : r.q.tau)
+    if (t.x() != std::min(slit_levels[0], slit_levels[1])) rows.insert(t.x());
+  EXPECT_EQ(long(rows.size()), long(r.q.rows));
+  double prev = -1e300, min_gap = 1e300;
+  for (double u : rows) { min_gap = std::min(min_gap, u - prev); prev = u; }
+  EXPECT_GT(min_gap, 0.5 * dv);
+}
+
 TEST(Quad, BadDensitiesAreRefused) {
   auto m = mapMesh(makePlanarThreeHoles(0.08));
   DomainLocator loc(m.mesh, m.map);
@@ -112,7 +147,8 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
     MapResult r = runSlitMap(req, p);
     DomainLocator loc(r.surface.clean.mesh, r.map);
     QuadOptions o;
-    o.quads = 8000;
+    for (long density : {2000L, 8000L}) {
+    o.quads = density;
     QuadMesh q = quadRemesh(r.surface.clean.mesh, r.map, loc, o);
     QuadQuality qq = measureQuads(q, r.surface.clean.mesh, loc);
     std::printf("%-28s %6ld quads, irregular %ld (slits %zu), angles %.1f/%.1f/%.1f, flipped %ld, degenerate %ld, "
@@ -121,7 +157,9 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
                 qq.angle_max, qq.flipped, qq.degenerate, qq.rms_distance, qq.hausdorff);
     EXPECT_EQ(qq.nonmanifold, 0) << f;
     EXPECT_EQ(qq.irregular_vertices, long(2 * (r.surface.topology.loops.size() - 2))) << f;
-    EXPECT_LE(qq.flipped, qq.quads / 200) << f;  // measured and printed; see README
+    EXPECT_EQ(qq.flipped, 0) << f << " at " << density;
+    EXPECT_EQ(qq.degenerate, 0) << f << " at " << density;
+    }
   }
 }
 

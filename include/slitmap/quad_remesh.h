@@ -9,6 +9,9 @@
 // of v (periodic: no seam). Slit endpoints are *snapped* to the nearest column (at least two
 // columns apart, so a slit narrower than a column still keeps its hole): the irregular
 // vertices are exactly the slit ends, two per slit (boundary vertices with four quads).
+// Slits whose levels lie within a quarter of a row of each other and whose columns do not
+// meet share one row (the two eyes of a face scan): each keeps its own level for its
+// vertices, so the holes stay exact, and the grid has no sliver band between the levels.
 //
 // A quad vertex is the crossing of its row and column: the surface point with those slit
 // coordinates, found by point location in the domain (DomainLocator), so it lies on the
@@ -52,7 +55,10 @@ QuadMesh quadRemesh(const TriMesh& mesh, const SlitMap& map, const DomainLocator
 // Distances: each quad's centre (bilinear) against the input surface at the point with the
 // same slit coordinates, measured along that point's face normal (the distance to the
 // surface's tangent plane there); RMS and max over quads, relative to the bbox diagonal.
-// Quad vertices lie on the surface, so the centres carry the deviation.
+// Quad vertices lie on the surface, so the centres carry the deviation. A quad is flipped
+// when its vector area points against the vector area of the surface patch it replaces
+// (1/2 of the closed integral of x cross dx along the patch's traced boundary), not against
+// one triangle normal, which on a scan is noise.
 QuadQuality measureQuads(const QuadMesh& quads, const TriMesh& mesh, const DomainLocator& locator);
 
 // OBJ with per-corner `vt` (U = v / 2 pi, V = u / log rho; U continues past 1 on the last
