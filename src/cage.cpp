@@ -5,6 +5,7 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
@@ -102,7 +103,16 @@ CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3
   Samples S = gridSamples(Q, 5, false);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   CageDeviation d;
-  double sq = 0;
+  double sq = 0, wsq = 0, wsum = 0;
+  // Each face's samples stand for its area on the surface (the quad vertices lie on the
+  // input), so the RMS is the surface integral sqrt(int |e|^2 dA / A), not a per-face
+  // average that the many tiny faces near a puncture would dilute.
+  std::vector<double> face_area(Q.quads.size());
+  for (size_t f = 0; f < Q.quads.size(); ++f) {
+    const auto& q = Q.quads[f];
+    const Eigen::Vector3d a = Q.points[size_t(q[2])] - Q.points[size_t(q[0])], b = Q.points[size_t(q[3])] - Q.points[size_t(q[1])];
+    face_area[f] = 0.5 * a.cross(b).norm();
+  }
   const int n = table->GetNumStencils();
   const auto& sizes = table->GetSizes();
   const auto& offsets = table->GetOffsets();
@@ -113,10 +123,13 @@ CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3
     for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
     const double e = (x - surfaceAt(loc, S.tau[size_t(k)])).norm();
     sq += e * e;
+    wsq += face_area[size_t(k / 25)] * e * e;
+    wsum += face_area[size_t(k / 25)];
     d.max = std::max(d.max, e);
   }
   const double diag = diagonal(Q);
-  d.rms = std::sqrt(sq / std::max(1, n)) / diag;
+  d.rms = wsum > 0 ? std::sqrt(wsq / wsum) / diag : 0;
+  d.rms_per_sample = std::sqrt(sq / std::max(1, n)) / diag;
   d.max /= diag;
   return d;
 }

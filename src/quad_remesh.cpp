@@ -28,6 +28,93 @@ Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
   for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
   return p;
 }
+// Grid spacing (rows in u, columns in v). With grading g = 0 rows and columns are evenly
+// spaced (square quads in the domain, near square on the surface: the map is conformal).
+// With g > 0 the spacing along an axis is proportional to (lambda_max / lambda(x))^g, where
+// lambda(x) is the RMS conformal factor of the surface over the domain band at coordinate x
+// (sqrt of surface area over domain area, smoothed over a few bins) and lambda_max its
+// maximum, floored so a cell is at most 8x wider than the finest: where the map shrinks the
+// surface (around a puncture, a far limb) the grid thins out and the budget moves to where
+// quads are largest on the surface (g = 1: about equal spacing on the surface). Grid lines
+// sit at equal steps of the measure Phi(x) = integral of max((lambda / lambda_max)^g, 1/8),
+// so g = 0 is exactly the even spacing. Rows and columns are graded separably (the grid
+// stays iso-lines of u and v).
+class AxisGrading {
+ public:
+  // axis 0: u over [log rho, 0]; axis 1: v over [0, 2 pi), periodic.
+  AxisGrading(const TriMesh& M, const SlitMap& S, double g, int axis)
+      : lo_(axis == 0 ? S.log_rho : 0.0), hi_(axis == 0 ? 0.0 : kTwoPi), periodic_(axis == 1), g_(g) {
+    if (g_ <= 0) return;
+    const int bins = 1024;
+    std::vector<double> area3(bins, 0), area2(bins, 0);
+    for (auto f : M.faces()) {
+      Eigen::Vector2d t[3];
+      int k = 0;
+      for (auto h : M.fh_range(f)) t[k++] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
+      const Eigen::Vector2d e1 = t[1] - t[0], e2 = t[2] - t[0];
+      double x = (axis == 0 ? t[0].x() + t[1].x() + t[2].x() : t[0].y() + t[1].y() + t[2].y()) / 3;
+      if (periodic_) x -= kTwoPi * std::floor(x / kTwoPi);
+      const int b = std::clamp(int((x - lo_) / (hi_ - lo_) * bins), 0, bins - 1);
+      area2[size_t(b)] += 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+      area3[size_t(b)] += M.calc_face_area(f);
+    }
+    // lambda per bin (empty bins take their neighbours' values), smoothed over +-4 bins so
+    // the spacing changes gradually.
+    std::vector<double> lam(bins, 0);
+    for (int b = 0; b < bins; ++b) lam[size_t(b)] = area2[size_t(b)] > 0 ? std::sqrt(area3[size_t(b)] / area2[size_t(b)]) : 0;
+    for (int b = 1; b < bins; ++b) if (lam[size_t(b)] == 0) lam[size_t(b)] = lam[size_t(b - 1)];
+    for (int b = bins - 2; b >= 0; --b) if (lam[size_t(b)] == 0) lam[size_t(b)] = lam[size_t(b + 1)];
+    std::vector<double> smooth(bins, 0);
+    for (int b = 0; b < bins; ++b) {
+      double sum = 0;
+      int c = 0;
+      for (int d = -4; d <= 4; ++d) {
+        int bb = b + d;
+        if (periodic_) bb = (bb + bins) % bins;
+        if (bb < 0 || bb >= bins) continue;
+        sum += lam[size_t(bb)];
+        ++c;
+      }
+      smooth[size_t(b)] = sum / c;
+    }
+    const double lmax = *std::max_element(smooth.begin(), smooth.end());
+    if (!(lmax > 0)) { g_ = 0; return; }
+    phi_.assign(size_t(bins) + 1, 0);
+    const double dx = (hi_ - lo_) / bins;
+    for (int b = 0; b < bins; ++b)
+      phi_[size_t(b) + 1] = phi_[size_t(b)] + dx * std::max(std::pow(smooth[size_t(b)] / lmax, g_), 0.125);
+  }
+  // Phi(x), increasing; the identity when g = 0. Periodic axes continue by whole periods.
+  double measure(double x) const {
+    if (g_ <= 0) return x;
+    double whole = 0;
+    if (periodic_) {
+      const double k = std::floor(x / kTwoPi);
+      x -= k * kTwoPi;
+      whole = k * phi_.back();
+    }
+    const double d = std::clamp((x - lo_) / (hi_ - lo_), 0.0, 1.0) * double(phi_.size() - 1);
+    const size_t b = std::min(size_t(d), phi_.size() - 2);
+    const double f = d - double(b);
+    return whole + (1 - f) * phi_[b] + f * phi_[b + 1];
+  }
+  // The x in [lo, hi] with measure(x) = m (measure is monotone).
+  double inverse(double m, double lo, double hi) const {
+    if (g_ <= 0) return std::clamp(m, lo, hi);
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, hi_ - lo_); ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (measure(mid) < m ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+
+ private:
+  double lo_, hi_;
+  bool periodic_;
+  double g_;
+  std::vector<double> phi_;
+};
+
 // Vector area of the surface patch a quad replaces: 1/2 * closed integral of x cross dx
 // along the patch boundary (Stokes: the integral of the unit normal over the patch), the
 // boundary being the four iso-line pieces between the quad's corners traced on the input
@@ -68,24 +155,40 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   if (opt.quads < 0 || opt.edge_length < 0 || !std::isfinite(opt.edge_length))
     throw InputError("quad: --quads and --edge-length must be positive");
   if (opt.quads > 50000000) throw InputError("quad: --quads " + std::to_string(opt.quads) + " is absurd (at most 50,000,000)");
-  const double H = -S.log_rho, A = kTwoPi * H;  // domain rectangle
-  double side;                                   // quad side in the domain
+  if (!(opt.grading >= 0 && opt.grading <= 4)) throw InputError("quad: --grade must be between 0 and 4");
+  const AxisGrading rows_g(M, S, opt.grading, 0), cols_g(M, S, opt.grading, 1);
+  const double H = -S.log_rho;
+  // Domain area at even spacing in the two measures (the rectangle when g = 0).
+  const double P = cols_g.measure(kTwoPi), A = P * (rows_g.measure(0.0) - rows_g.measure(S.log_rho));
+  double side;                                   // quad side in the measures
   if (opt.edge_length > 0) {
     const double lambda = std::sqrt(surfaceArea(M) / A);  // mean conformal factor
     side = opt.edge_length / lambda;
   } else {
     side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));
   }
-  const int m = std::max(4, int(std::lround(kTwoPi / side)));
-  if (double(m) * std::max(1.0, H / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
-  const double dv = kTwoPi / m;
+  const int m = std::max(4, int(std::lround(P / side)));
+  if (double(m) * std::max(1.0, A / P / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
+  const double dv = P / m;  // column step in the v measure, and the row step in the u measure
+  // Column j sits at v = col_v[j] (col_v[m] = 2 pi); g = 0: exactly j * 2 pi / m.
+  std::vector<double> col_v(size_t(m) + 1);
+  for (int j = 0; j <= m; ++j) col_v[size_t(j)] = opt.grading > 0 ? cols_g.inverse(j * dv, 0.0, kTwoPi) : j * dv;
+  col_v[0] = 0;
+  col_v[size_t(m)] = kTwoPi;
+  // Column coordinate of v (unwrapped: column index plus the fraction of the way to the next).
+  auto columnOf = [&](double v) {
+    if (opt.grading <= 0) return v / dv;
+    const double k = std::floor(v / kTwoPi), w = v - k * kTwoPi;
+    const size_t j = std::min(size_t(std::upper_bound(col_v.begin(), col_v.end(), w) - col_v.begin()), size_t(m)) - 1;
+    return k * m + double(j) + (w - col_v[j]) / (col_v[j + 1] - col_v[j]);
+  };
 
   // Columns of slit k: its ends snapped to the nearest column, at least two columns apart so
   // the slit keeps a vertex on each side and the hole survives (a slit narrower than a column).
   auto slitColumns = [&](int k) {
-    long js = std::lround(S.v_min[size_t(k)] / dv), je = std::lround(S.v_max[size_t(k)] / dv);
+    long js = std::lround(columnOf(S.v_min[size_t(k)])), je = std::lround(columnOf(S.v_max[size_t(k)]));
     if (je < js + 2) {
-      const double mid = 0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]) / dv;
+      const double mid = columnOf(0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]));
       js = long(std::floor(mid)) - (mid - std::floor(mid) < 0.5 ? 1 : 0);
       je = js + 2;
     }
@@ -115,7 +218,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   std::sort(slit_ids.begin(), slit_ids.end(), [&](int a, int b) { return S.level[size_t(a)] > S.level[size_t(b)]; });
   for (int k : slit_ids) {
     Level& last = levels.back();
-    const double gap = std::abs(last.u - S.level[size_t(k)]);
+    const double gap = std::abs(rows_g.measure(last.u) - rows_g.measure(S.level[size_t(k)]));
     bool merge = gap <= 1e-12 * H;
     if (!merge && levels.size() > 1 && gap <= 0.25 * dv) {
       merge = true;
@@ -132,9 +235,10 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   std::vector<int> row_level;  // index into levels, or -1 for an in-between row
   for (size_t b = 0; b + 1 < levels.size(); ++b) {
     const double top = levels[b].u, bottom = levels[b + 1].u;
-    const int n = std::max(1, int(std::lround((top - bottom) / dv)));
+    const double span = rows_g.measure(top) - rows_g.measure(bottom);
+    const int n = std::max(1, int(std::lround(span / dv)));
     for (int i = 0; i < n; ++i) {
-      row_u.push_back(top - (top - bottom) * i / n);
+      row_u.push_back(i == 0 ? top : rows_g.inverse(rows_g.measure(top) - span * i / n, bottom, top));
       row_level.push_back(i == 0 ? int(b) : -1);
     }
   }
@@ -161,7 +265,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   }
   // Vertices: id[r][j][side], side 1 = the copy facing up (larger V, smaller u).
   std::vector<std::array<int, 2>> id(size_t(R) * size_t(m), {-1, -1});
-  const double delta = 1e-7 * std::min(dv, H);
+  const double delta = 1e-7 * std::min(col_v[1] - col_v[0], H);
   auto addVertex = [&](double u, double v, double u_probe) {
     const DomainHit h = loc.locate(u_probe, v);
     if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
@@ -171,7 +275,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   };
   for (int r = 0; r < R; ++r)
     for (int j = 0; j < m; ++j) {
-      const double u = vertex_u[size_t(r)][size_t(j)], v = j * dv;
+      const double u = vertex_u[size_t(r)][size_t(j)], v = col_v[size_t(j)];
       auto& ids = id[size_t(r) * size_t(m) + size_t(j)];
       // Boundary rows are probed just inside the rectangle.
       const double probe = r == 0 ? u - delta : r == R - 1 ? u + delta : u;

@@ -21,13 +21,21 @@
 
 namespace slitmap {
 
+// Cages are built on a quad remesh graded by the conformal factor (QuadOptions::grading):
+// the fit error lives where cage faces are large on the surface, and grading evens them out
+// (measured on the corpus: area-weighted fitted RMS 1.5-3.4x lower than with square quads).
+inline constexpr double kDefaultCageGrading = 1.0;
+
 struct CageOptions {
   bool fit = true;
   int samples_per_face = 3;  // s, t grid of fitting samples per face (plus the cage vertices)
 };
 
 struct CageDeviation {
-  double rms = 0, max = 0;  // limit surface vs input at dense samples, relative to the bbox diagonal
+  // Limit surface vs input at the same slit coordinates, 5x5 samples per face, relative to
+  // the bbox diagonal: rms is area-weighted (each face's samples weighted by its surface
+  // area), rms_per_sample the plain mean over samples, max the largest.
+  double rms = 0, max = 0, rms_per_sample = 0;
 };
 
 struct Cage {

@@ -31,6 +31,8 @@ namespace slitmap {
 struct QuadOptions {
   long quads = 0;            // approximate count (0: use edge_length, or 4000 by default)
   double edge_length = 0;    // mean edge length in mesh units
+  double grading = 0;        // 0: rows evenly spaced (square quads); > 0: rows graded by the
+                             // conformal factor, see RowGrading in quad_remesh.cpp
 };
 
 struct QuadMesh {

@@ -132,7 +132,7 @@ int cmdMap(const std::vector<std::string>& argv) {
 
 int cmdQuad(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length"});
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length", "--grade"});
   Args a("quad", argv, values, {"--quiet"});
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
@@ -142,6 +142,8 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "input surface and carry (u, v) as texture coordinates.\n\n"
                 "  --quads N          approximate quad count (default 4000)\n"
                 "  --edge-length L    mean edge length in mesh units instead\n"
+                "  --grade G          grade rows and columns by the conformal factor, 0..4 (default 0:\n"
+                "                     square quads; 1: about even spacing on the surface)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
                 kCommonHelp);
     return 0;
@@ -151,6 +153,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
+  qo.grading = a.getDouble("--grade", 0.0);
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
@@ -185,6 +188,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                  {"flipped", qq.flipped},
                  {"degenerate", qq.degenerate},
                  {"nonmanifold", qq.nonmanifold},
+                 {"grading", qo.grading},
                  {"slit_ends", "snapped to the nearest column"}};
     writeJson(a.get("--json"), j);
   }
@@ -193,13 +197,15 @@ int cmdQuad(const std::vector<std::string>& argv) {
 
 int cmdCage(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level"});
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade"});
   Args a("cage", argv, values, {"--quiet", "--no-fit"});
   if (a.help()) {
     std::printf("usage: slitmap cage MESH -o CAGE.obj [--quads N] [--no-fit] [--limit LIMIT.obj --level K] [options]\n\n"
                 "Catmull-Clark control cage for OpenSubdiv on the quad remesh, its control points fitted\n"
                 "(least squares over OpenSubdiv limit stencils) so the limit surface matches the input.\n\n"
                 "  --quads N        cage density (default 2000)\n"
+                "  --grade G        grade rows and columns by the conformal factor, 0..4 (default 1;\n"
+                "                   0: the square-quad remesh)\n"
                 "  --no-fit         keep the quad vertices as control points\n"
                 "  --limit FILE     also write the limit surface tessellated at --level K (default 3)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
@@ -220,6 +226,7 @@ int cmdCage(const std::vector<std::string>& argv) {
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 2000);
+  qo.grading = a.getDouble("--grade", kDefaultCageGrading);
   if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
   const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
@@ -236,7 +243,7 @@ int cmdCage(const std::vector<std::string>& argv) {
   writeCageObj(out, cage.quads, cage.points);
   if (!limit.empty()) writeLimitObj(limit, cage.quads, cage.points, level, r.map.log_rho);
   progress.end();
-  std::printf("%s: %zu control points, %zu faces; limit deviation (rel. diagonal) fitted RMS %.2e max %.2e, "
+  std::printf("%s: %zu control points, %zu faces; limit deviation (rel. diagonal, area-weighted RMS) fitted RMS %.2e max %.2e, "
               "unfitted RMS %.2e max %.2e\n",
               out.c_str(), cage.points.size(), cage.quads.quads.size(), cage.fitted.rms, cage.fitted.max, cage.unfitted.rms,
               cage.unfitted.max);
@@ -247,8 +254,9 @@ int cmdCage(const std::vector<std::string>& argv) {
                  {"fitted", !a.has("--no-fit")},
                  {"samples", cage.samples},
                  {"solve_residual", cage.solve_residual},
-                 {"deviation_fitted", {{"rms", cage.fitted.rms}, {"max", cage.fitted.max}}},
-                 {"deviation_unfitted", {{"rms", cage.unfitted.rms}, {"max", cage.unfitted.max}}},
+                 {"grading", qo.grading},
+                 {"deviation_fitted", {{"rms", cage.fitted.rms}, {"max", cage.fitted.max}, {"rms_per_sample", cage.fitted.rms_per_sample}}},
+                 {"deviation_unfitted", {{"rms", cage.unfitted.rms}, {"max", cage.unfitted.max}, {"rms_per_sample", cage.unfitted.rms_per_sample}}},
                  {"scheme", "catmark"},
                  {"boundary_interpolation", "edge_and_corner"}};
     writeJson(a.get("--json"), j);

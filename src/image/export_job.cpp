@@ -34,6 +34,7 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
   DomainLocator loc(M, S);
   QuadOptions qo;
   qo.quads = quads;
+  qo.grading = kind == "quad" ? 0.0 : kDefaultCageGrading;
   QuadMesh q = quadRemesh(M, S, loc, qo);
   st.quads = long(q.quads.size());
   // The derived surface as a triangle soup whose corner UVs are its atlas coordinates
