@@ -175,26 +175,59 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   for (int j = 0; j <= m; ++j) col_v[size_t(j)] = opt.grading > 0 ? cols_g.inverse(j * dv, 0.0, kTwoPi) : j * dv;
   col_v[0] = 0;
   col_v[size_t(m)] = kTwoPi;
+  bool columns_moved = false;
   // Column coordinate of v (unwrapped: column index plus the fraction of the way to the next).
   auto columnOf = [&](double v) {
-    if (opt.grading <= 0) return v / dv;
+    if (opt.grading <= 0 && !columns_moved) return v / dv;
     const double k = std::floor(v / kTwoPi), w = v - k * kTwoPi;
     const size_t j = std::min(size_t(std::upper_bound(col_v.begin(), col_v.end(), w) - col_v.begin()), size_t(m)) - 1;
     return k * m + double(j) + (w - col_v[j]) / (col_v[j + 1] - col_v[j]);
   };
 
-  // Columns of slit k: its ends snapped to the nearest column, at least two columns apart so
-  // the slit keeps a vertex on each side and the hole survives (a slit narrower than a column).
-  auto slitColumns = [&](int k) {
-    long js = std::lround(columnOf(S.v_min[size_t(k)])), je = std::lround(columnOf(S.v_max[size_t(k)]));
+  // Slit ends and columns. A slit at least two columns wide gets a column *through* each of
+  // its ends: the nearest column moves to the end's v (at most half a column; not the seam
+  // column 0, and only if it stays at least 0.3 of a column from its neighbours), so the
+  // quad mesh's hole ends exactly where the input's does. Ends that cannot claim a column,
+  // and slits narrower than two columns, are *snapped* to the nearest column (a narrow slit
+  // spans three columns around its middle, so it keeps a vertex on each side and the hole
+  // survives). Either way the slit ends are the only irregular vertices, two per slit.
+  std::vector<double> col_even = col_v;
+  std::vector<char> claimed(size_t(m) + 1, 0);
+  long ends_exact = 0, ends_snapped = 0;
+  auto wrapIndex = [&](long j) { return size_t(((j % m) + m) % m); };
+  for (size_t k = 0; k < S.role.size(); ++k) {
+    if (S.role[k] != LoopRole::Slit) continue;
+    const long js = std::lround(columnOf(S.v_min[k])), je = std::lround(columnOf(S.v_max[k]));
+    if (je < js + 2 || je - js >= m) continue;
+    for (double v : {S.v_min[k], S.v_max[k]}) {
+      const size_t j = wrapIndex(std::lround(columnOf(v)));
+      const double w = v - kTwoPi * std::floor(v / kTwoPi);
+      if (j == 0 || (claimed[j] && col_v[j] != w)) continue;
+      const double lo = col_v[j - 1], hi = col_v[j + 1];
+      const double min_gap = 0.3 * std::min(col_even[j] - col_even[j - 1], col_even[j + 1] - col_even[j]);
+      if (w - lo < min_gap || hi - w < min_gap) continue;
+      col_v[j] = w;
+      claimed[j] = 1;
+      columns_moved = true;
+    }
+  }
+  std::vector<std::pair<long, long>> slit_cols(S.role.size(), {0, 0});
+  for (size_t k = 0; k < S.role.size(); ++k) {
+    if (S.role[k] != LoopRole::Slit) continue;
+    long js = std::lround(columnOf(S.v_min[k])), je = std::lround(columnOf(S.v_max[k]));
     if (je < js + 2) {
-      const double mid = columnOf(0.5 * (S.v_min[size_t(k)] + S.v_max[size_t(k)]));
+      const double mid = columnOf(0.5 * (S.v_min[k] + S.v_max[k]));
       js = long(std::floor(mid)) - (mid - std::floor(mid) < 0.5 ? 1 : 0);
       je = js + 2;
     }
     if (je - js >= m) je = js + m - 1;
-    return std::pair<long, long>(js, je);
-  };
+    slit_cols[k] = {js, je};
+    for (auto [j, v] : {std::pair<long, double>(js, S.v_min[k]), std::pair<long, double>(je, S.v_max[k])}) {
+      const double w = v - kTwoPi * std::floor(v / kTwoPi);
+      (col_v[wrapIndex(j)] == w ? ends_exact : ends_snapped) += 1;
+    }
+  }
+  auto slitColumns = [&](int k) { return slit_cols[size_t(k)]; };
   // Do two slits' column ranges [js, je] (cyclic) share a column?
   auto columnsMeet = [&](int a, int b) {
     const auto [as, ae] = slitColumns(a);
@@ -231,6 +264,8 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   // Rows: each band split into an integer number of near-square rows.
   QuadMesh Q;
   Q.columns = m;
+  Q.slit_ends_exact = ends_exact;
+  Q.slit_ends_snapped = ends_snapped;
   std::vector<double> row_u;
   std::vector<int> row_level;  // index into levels, or -1 for an in-between row
   for (size_t b = 0; b + 1 < levels.size(); ++b) {

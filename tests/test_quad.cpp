@@ -62,6 +62,18 @@ TEST(Quad, CircleDomainHasTwoIrregularVerticesPerSlit) {
   EXPECT_EQ(r.quality.flipped, 0);
   EXPECT_EQ(r.quality.nonmanifold, 0);
   EXPECT_LT(r.quality.hausdorff, 1e-9);  // planar input: the quads stay in the plane
+  // Columns pass through both ends of each slit: one vertex sits exactly at each slit tip.
+  EXPECT_EQ(r.q.slit_ends_exact, 4);
+  EXPECT_EQ(r.q.slit_ends_snapped, 0);
+  for (size_t k = 0; k < m.map.role.size(); ++k) {
+    if (m.map.role[k] != LoopRole::Slit) continue;
+    for (double v : {m.map.v_min[k], m.map.v_max[k]}) {
+      const double w = v - 2 * M_PI * std::floor(v / (2 * M_PI));
+      long at_tip = 0;
+      for (const auto& t : r.q.tau) at_tip += t.x() == m.map.level[k] && t.y() == w ? 1 : 0;
+      EXPECT_EQ(at_tip, 1) << "slit " << k << " end v = " << v;
+    }
+  }
   // Every hole survives: boundary loops of the quad mesh = loops of the input.
   std::map<std::pair<int, int>, int> edges;
   for (const auto& f : r.q.quads)

@@ -5,14 +5,13 @@
 // and gamma_1 are the first and last rows and each slit's level is a row, so each slit
 // becomes a chain of quad edges and every hole survives. Rows between consecutive levels
 // are spaced evenly with an integer count chosen so quads are square in the domain (and so,
-// the map being conformal, near square on the surface). Columns are m evenly spaced values
-// of v (periodic: no seam). Slit endpoints are *snapped* to the nearest column (at least two
-// columns apart, so a slit narrower than a column still keeps its hole): the irregular
-// vertices are exactly the slit ends, two per slit (boundary vertices with four quads).
-// Slits whose levels lie within a quarter of a row of each other and whose columns do not
-// meet share one row (the two eyes of a face scan): each keeps its own level for its
-// vertices, so the holes stay exact, and the grid has no sliver band between the levels.
-//
+// the map being conformal, near square on the surface), or graded by the conformal factor
+// (QuadOptions::grading). Columns are m values of v (periodic: no seam). A slit at least two
+// columns wide gets a column moved *through* each of its ends (at most half a column), so
+// the hole ends exactly where the input's does; narrower slits, and ends whose column is
+// taken, are *snapped* to the nearest column (a narrow slit spans three columns, so it keeps
+// a vertex on each side and its hole). The irregular vertices are exactly the slit ends, two
+// per slit (boundary vertices with four quads); QuadMesh counts exact and snapped ends.
 // A quad vertex is the crossing of its row and column: the surface point with those slit
 // coordinates, found by point location in the domain (DomainLocator), so it lies on the
 // input surface; vertices on a slit row inside the slit exist twice, one per side.
@@ -41,6 +40,7 @@ struct QuadMesh {
   std::vector<std::array<int, 4>> quads;    // counter-clockwise as the input
   int columns = 0, rows = 0;
   long irregular_vertices = 0;              // valence != 4 at interior vertices
+  long slit_ends_exact = 0, slit_ends_snapped = 0;  // slit ends on a column through them / snapped
 };
 
 struct QuadQuality {

@@ -189,7 +189,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                  {"degenerate", qq.degenerate},
                  {"nonmanifold", qq.nonmanifold},
                  {"grading", qo.grading},
-                 {"slit_ends", "snapped to the nearest column"}};
+                 {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}}};
     writeJson(a.get("--json"), j);
   }
   return 0;
