@@ -40,13 +40,9 @@ std::unique_ptr<Far::TopologyRefiner> makeRefiner(const QuadMesh& Q) {
   return r;
 }
 
-// Slit coordinates of face point (s, t): bilinear in the corners, v unwrapped to corner 0.
+// Slit coordinates of face point (s, t): bilinear in the corners (v unwrapped to corner 0).
 Eigen::Vector2d faceTau(const QuadMesh& Q, int f, double s, double t) {
-  Eigen::Vector2d c[4];
-  for (int k = 0; k < 4; ++k) {
-    c[k] = Q.tau[size_t(Q.quads[size_t(f)][size_t(k)])];
-    if (k > 0 && c[k].y() < c[0].y() - M_PI) c[k].y() += 2 * M_PI;
-  }
+  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, size_t(f));
   // Ptex parameterization of a quad: corner 0 at (0,0), 1 at (1,0), 2 at (1,1), 3 at (0,1).
   return (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
 }
@@ -54,14 +50,20 @@ Eigen::Vector2d faceTau(const QuadMesh& Q, int f, double s, double t) {
 struct Samples {
   std::vector<Far::LimitStencilTableFactory::LocationArray> arrays;
   std::vector<std::vector<float>> s, t;
-  std::vector<Eigen::Vector2d> tau;
+  std::vector<Eigen::Vector2d> tau;  // per sample, in stencil order
+  std::vector<int> face;             // per sample
 };
 
-Samples gridSamples(const QuadMesh& Q, int n, bool include_corners) {
+// Which faces get samples: every face (tessellation), or the grid only (fitting and
+// deviation: pole caps have no slit coordinates, hence no target).
+enum class SampleFaces { All, Grid };
+
+Samples gridSamples(const QuadMesh& Q, int n, bool include_corners, SampleFaces which) {
   Samples S;
   S.s.resize(Q.quads.size());
   S.t.resize(Q.quads.size());
   for (size_t f = 0; f < Q.quads.size(); ++f) {
+    if (f >= Q.grid_quads && which == SampleFaces::Grid) continue;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
         const float s = include_corners ? float(i) / float(n - 1) : (float(i) + 0.5f) / float(n);
@@ -72,9 +74,11 @@ Samples gridSamples(const QuadMesh& Q, int n, bool include_corners) {
         // hole share (u, v), and only the face knows which side it is on.
         const double e = 1e-6;
         S.tau.push_back(faceTau(Q, int(f), std::clamp(double(s), e, 1 - e), std::clamp(double(t), e, 1 - e)));
+        S.face.push_back(int(f));
       }
   }
   for (size_t f = 0; f < Q.quads.size(); ++f) {
+    if (S.s[f].empty()) continue;
     Far::LimitStencilTableFactory::LocationArray a;
     a.ptexIdx = int(f);  // a pure quad mesh: one ptex face per face
     a.numLocations = int(S.s[f].size());
@@ -85,8 +89,9 @@ Samples gridSamples(const QuadMesh& Q, int n, bool include_corners) {
   return S;
 }
 
-Eigen::Vector3d surfaceAt(const DomainLocator& loc, const Eigen::Vector2d& tau) {
-  return loc.position(tau.x(), tau.y());
+// The input point sample k should pass through: the surface at the same slit coordinates.
+Eigen::Vector3d targetOf(const Samples& S, size_t k, const DomainLocator& loc) {
+  return loc.position(S.tau[k].x(), S.tau[k].y());
 }
 
 double diagonal(const QuadMesh& Q) {
@@ -100,7 +105,7 @@ double diagonal(const QuadMesh& Q) {
 CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
                              const DomainLocator& loc) {
   auto refiner = makeRefiner(Q);
-  Samples S = gridSamples(Q, 5, false);
+  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   CageDeviation d;
   double sq = 0, wsq = 0, wsum = 0;
@@ -121,10 +126,10 @@ CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3
   for (int k = 0; k < n; ++k) {
     Eigen::Vector3d x = Eigen::Vector3d::Zero();
     for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
-    const double e = (x - surfaceAt(loc, S.tau[size_t(k)])).norm();
+    const double e = (x - targetOf(S, size_t(k), loc)).norm();
     sq += e * e;
-    wsq += face_area[size_t(k / 25)] * e * e;
-    wsum += face_area[size_t(k / 25)];
+    wsq += face_area[size_t(S.face[size_t(k)])] * e * e;
+    wsum += face_area[size_t(S.face[size_t(k)])];
     d.max = std::max(d.max, e);
   }
   const double diag = diagonal(Q);
@@ -146,7 +151,7 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   auto refiner = makeRefiner(Q);
   // Samples: a grid per face including its corners (so every cage vertex's limit point is
   // a row) plus interior points.
-  Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true);
+  Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true, SampleFaces::Grid);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   const int rows = table->GetNumStencils(), cols = int(Q.points.size());
   C.samples = rows;
@@ -159,20 +164,33 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   for (int k = 0; k < rows; ++k) {
     for (int j = 0; j < sizes[size_t(k)]; ++j)
       trip.emplace_back(k, idx[size_t(offsets[size_t(k)] + j)], double(w[size_t(offsets[size_t(k)] + j)]));
-    X.row(k) = surfaceAt(loc, S.tau[size_t(k)]).transpose();
+    X.row(k) = targetOf(S, size_t(k), loc).transpose();
   }
   Eigen::SparseMatrix<double> W(rows, cols);
   W.setFromTriplets(trip.begin(), trip.end());
   Eigen::SparseMatrix<double> N = (W.transpose() * W).pruned();
   double trace = 0;
   for (int i = 0; i < cols; ++i) trace += N.coeff(i, i);
+  // Vertices of pole caps only (the punctured one-ring: no slit coordinates, so no data
+  // rows) keep their positions on the input: rows P_i = x_i at the mean data weight. Every
+  // other vertex gets a 1e-10 ridge toward its quad-mesh position, which only matters where
+  // the data leave a direction free.
+  std::vector<char> grid_vertex(size_t(cols), 0);
+  for (size_t f = 0; f < Q.grid_quads; ++f)
+    for (int v : Q.quads[f]) grid_vertex[size_t(v)] = 1;
+  std::vector<double> pin(size_t(cols), 1e-10 * trace / cols);
+  for (int i = 0; i < cols; ++i)
+    if (!grid_vertex[size_t(i)]) pin[size_t(i)] = trace / cols;
   Eigen::SparseMatrix<double> reg(cols, cols);
-  reg.setIdentity();
-  N += (1e-10 * trace / cols) * reg;
+  std::vector<Eigen::Triplet<double>> diag;
+  for (int i = 0; i < cols; ++i) diag.emplace_back(i, i, pin[size_t(i)]);
+  reg.setFromTriplets(diag.begin(), diag.end());
+  N += reg;
   Eigen::SparseMatrix<double> lower = N.triangularView<Eigen::Lower>();
   SpdSolver solver;
   solver.factorize(lower);
-  const Eigen::MatrixXd B = W.transpose() * X;
+  Eigen::MatrixXd B = W.transpose() * X;
+  for (int i = 0; i < cols; ++i) B.row(i) += pin[size_t(i)] * Q.points[size_t(i)].transpose();
   for (int c = 0; c < 3; ++c) {
     double res = 0;
     const Eigen::VectorXd x = solver.solve(B.col(c), &res);
@@ -181,6 +199,23 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   }
   C.fitted = limitDeviation(Q, C.points, M, loc);
   return C;
+}
+
+Cage buildCageChoosingGrading(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, QuadOptions qo,
+                              const std::vector<double>& gradings, const CageOptions& opt) {
+  if (gradings.empty()) throw InternalError("buildCageChoosingGrading: no grading given");
+  Cage best;
+  bool have = false;
+  for (double g : gradings) {
+    qo.grading = g;
+    Cage c = buildCage(M, S, loc, quadRemesh(M, S, loc, qo), opt);
+    c.grading = g;
+    if (!have || c.fitted.rms < best.fitted.rms) {
+      best = std::move(c);
+      have = true;
+    }
+  }
+  return best;
 }
 
 void writeCageObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P) {
@@ -200,7 +235,7 @@ Tessellation limitTessellation(const QuadMesh& Q, const std::vector<Eigen::Vecto
   if (level < 0 || level > 6) throw InputError("--level must be between 0 and 6");
   auto refiner = makeRefiner(Q);
   const int n = (1 << level) + 1;
-  Samples S = gridSamples(Q, n, true);
+  Samples S = gridSamples(Q, n, true, SampleFaces::All);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   const auto& sizes = table->GetSizes();
   const auto& offsets = table->GetOffsets();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -21,6 +22,10 @@ double surfaceArea(const TriMesh& M) {
   for (auto f : M.faces()) a += M.calc_face_area(f);
   return a;
 }
+
+// Rings of quads between a pole cap's boundary row and its inner square (about square quads
+// for square corners at 0.8 of the link radius).
+int capRings(int m) { return std::max(1, int(std::lround(m / 20.0))); }
 
 Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -120,14 +125,9 @@ class AxisGrading {
 // boundary being the four iso-line pieces between the quad's corners traced on the input
 // at kSteps points each, a hair inside the quad so slit rows resolve to the quad's side.
 // This is the patch's mean orientation, robust to the scan's triangle-normal noise.
-Eigen::Vector3d patchVectorArea(const QuadMesh& Q, const std::array<int, 4>& f, const TriMesh& M,
-                                const DomainLocator& loc) {
+Eigen::Vector3d patchVectorArea(const QuadMesh& Q, size_t f, const TriMesh& M, const DomainLocator& loc) {
   constexpr int kSteps = 4;
-  Eigen::Vector2d c[4];
-  for (int k = 0; k < 4; ++k) {
-    c[k] = Q.tau[size_t(f[size_t(k)])];
-    if (k > 0 && c[k].y() < c[0].y() - M_PI) c[k].y() += kTwoPi;
-  }
+  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
   auto at = [&](double s, double t) {
     const double e = 1e-6;
     s = std::clamp(s, e, 1 - e);
@@ -151,6 +151,15 @@ Eigen::Vector3d patchVectorArea(const QuadMesh& Q, const std::array<int, 4>& f, 
 }
 }  // namespace
 
+std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& Q, size_t f) {
+  std::array<Eigen::Vector2d, 4> c;
+  for (int k = 0; k < 4; ++k) c[size_t(k)] = Q.tau[size_t(Q.quads[f][size_t(k)])];
+  for (int k = 1; k < 4; ++k)
+    if (c[size_t(k)].y() < c[0].y() - M_PI) c[size_t(k)].y() += kTwoPi;
+    else if (c[size_t(k)].y() > c[0].y() + M_PI) c[size_t(k)].y() -= kTwoPi;
+  return c;
+}
+
 QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
   if (opt.quads < 0 || opt.edge_length < 0 || !std::isfinite(opt.edge_length))
     throw InputError("quad: --quads and --edge-length must be positive");
@@ -167,7 +176,27 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   } else {
     side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));
   }
-  const int m = std::max(4, int(std::lround(P / side)));
+  // Poles on gamma_0 (row 0) and gamma_1 (the last row); a cap needs m divisible by 4.
+  const Pole* pole_top = nullptr;
+  const Pole* pole_bottom = nullptr;
+  for (const auto& pole : opt.poles) {
+    if (pole.loop < 0 || size_t(pole.loop) >= S.role.size()) continue;
+    if (S.role[size_t(pole.loop)] == LoopRole::Outer) pole_top = &pole;
+    if (S.role[size_t(pole.loop)] == LoopRole::Inner) pole_bottom = &pole;
+  }
+  int m = std::max(4, int(std::lround(P / side)));
+  const int n_caps = (pole_top ? 1 : 0) + (pole_bottom ? 1 : 0);
+  if (n_caps > 0) {
+    // The caps' quads count against the requested total (they are one-ring sized).
+    m = (m + 3) / 4 * 4;
+    const int m0 = m;
+    for (int it = 0; it < 4 && opt.quads > 0; ++it) {  // fixed point: caps shrink with m
+      const double cap_quads = n_caps * (double(m / 4) * (m / 4) + double(capRings(m)) * m);
+      const double grid = std::max(0.5 * double(opt.quads), double(opt.quads) - cap_quads);
+      m = std::max(4, int(std::lround(P / std::sqrt(A / grid))));
+      m = std::min(m0, (m + 3) / 4 * 4);
+    }
+  }
   if (double(m) * std::max(1.0, A / P / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
   const double dv = P / m;  // column step in the v measure, and the row step in the u measure
   // Column j sits at v = col_v[j] (col_v[m] = 2 pi); g = 0: exactly j * 2 pi / m.
@@ -327,6 +356,125 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
       Q.quads.push_back({id[size_t(r) * size_t(m) + size_t(j)][1], id[size_t(r) * size_t(m) + size_t(j1)][1],
                          id[size_t(r + 1) * size_t(m) + size_t(j1)][0], id[size_t(r + 1) * size_t(m) + size_t(j)][0]});
     }
+  Q.grid_quads = Q.quads.size();
+  // Pole caps. The grid quads run along row 0 with increasing j and along the last row with
+  // decreasing j; a cap runs along its row the other way: walk step w is row vertex w
+  // (bottom cap) or m - w (top cap). The cap is laid out in a unit disk that stands for the
+  // removed fan (radius 1 = the link, the row; angle = the fan's angle around the pole,
+  // unfolded to 2 pi): n_a rings of m quads from the row in to a square whose corners are
+  // walk steps 0, k, 2k, 3k (k = m / 4), and a k x k grid inside the square. The square's
+  // corners are the cap's four valence-3 vertices (interior, about 120 degrees each). Disk
+  // points map onto the fan triangles, so every cap vertex lies on the input.
+  auto cap = [&](const Pole& pole, int r, bool top) {
+    const int k = m / 4, na = capRings(m);
+    const size_t L = pole.link.size();
+    auto rowVertex = [&](int w) { return id[size_t(r) * size_t(m) + size_t(((top ? m - w : w) % m + m) % m)][0]; };
+    // Unfolded fan: link vertex i at angle phi[i] (3D angles at the pole, scaled to 2 pi).
+    std::vector<double> phi(L + 1, 0);
+    for (size_t i = 0; i < L; ++i) {
+      const Eigen::Vector3d a = pole.link[i] - pole.position, b = pole.link[(i + 1) % L] - pole.position;
+      phi[i + 1] = phi[i] + std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+    for (auto& x : phi) x *= kTwoPi / std::max(phi[L], 1e-300);
+    auto fanPoint = [&](double rho, double theta) {
+      theta -= kTwoPi * std::floor(theta / kTwoPi);
+      size_t i = size_t(std::upper_bound(phi.begin(), phi.end(), theta) - phi.begin());
+      i = std::clamp<size_t>(i, 1, L) - 1;
+      const double t = (theta - phi[i]) / std::max(phi[i + 1] - phi[i], 1e-300);
+      const Eigen::Vector3d e = (1 - t) * pole.link[i] + t * pole.link[(i + 1) % L];
+      return Eigen::Vector3d(pole.position + rho * (e - pole.position));
+    };
+    // Angle of each row vertex: its place along the nearest link edge.
+    std::vector<double> theta(static_cast<size_t>(m), 0.0);
+    for (int w = 0; w < m; ++w) {
+      const Eigen::Vector3d x = Q.points[size_t(rowVertex(w))];
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < L; ++i) {
+        const Eigen::Vector3d a = pole.link[i], e = pole.link[(i + 1) % L] - a;
+        const double t = std::clamp((x - a).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
+        const double d = (a + t * e - x).squaredNorm();
+        if (d < best) { best = d; theta[size_t(w)] = phi[i] + t * (phi[i + 1] - phi[i]); }
+      }
+    }
+    // Walk direction in the disk: psi = sign * theta increases along the walk.
+    double turn = 0;
+    for (int w = 0; w < m; ++w) {
+      double d = theta[size_t((w + 1) % m)] - theta[size_t(w)];
+      d -= kTwoPi * std::round(d / kTwoPi);
+      turn += d;
+    }
+    const double sign = turn < 0 ? -1.0 : 1.0;
+    auto toSurface = [&](const Eigen::Vector2d& xy) {
+      return fanPoint(std::min(1.0, xy.norm()), sign * std::atan2(xy.y(), xy.x()));
+    };
+    auto addCapVertex = [&](const Eigen::Vector2d& xy, int w_near) {
+      Q.points.push_back(toSurface(xy));
+      Q.tau.emplace_back(row_u[size_t(r)], Q.tau[size_t(rowVertex(w_near))].y());
+      return int(Q.points.size()) - 1;
+    };
+    std::vector<Eigen::Vector2d> ring2d(static_cast<size_t>(m)), square(static_cast<size_t>(m));
+    for (int w = 0; w < m; ++w) ring2d[size_t(w)] = Eigen::Vector2d(std::cos(sign * theta[size_t(w)]), std::sin(sign * theta[size_t(w)]));
+    // The inner quadrilateral: corners at 0.8 of the link radius in the directions of walk
+    // steps 0, k, 2k, 3k; each side point where the ray toward its row vertex meets the
+    // side, so the rings between stay radial however unevenly the row is spaced.
+    const double sc = 0.8;
+    Eigen::Vector2d C[5];
+    for (int c = 0; c < 4; ++c) C[c] = sc * ring2d[size_t(c * k)];
+    C[4] = C[0];
+    for (int w = 0; w < m; ++w) {
+      const Eigen::Vector2d a = C[w / k], b = C[w / k + 1], d = ring2d[size_t(w)];
+      // Solve a + t (b - a) = s d for t (2x2, Cramer); fall back to even spacing.
+      const Eigen::Vector2d e = b - a;
+      const double det = d.x() * (-e.y()) - d.y() * (-e.x());
+      double t = double(w % k) / k;
+      if (std::abs(det) > 1e-12) {
+        const double tt = (d.x() * a.y() - d.y() * a.x()) / det;
+        if (tt >= 0 && tt <= 1) t = tt;
+      }
+      square[size_t(w)] = a + t * e;
+    }
+    // Rings: level 0 is the row, level na the square.
+    std::vector<std::vector<int>> ring(size_t(na) + 1, std::vector<int>(size_t(m)));
+    for (int w = 0; w < m; ++w) ring[0][size_t(w)] = rowVertex(w);
+    for (int l = 1; l <= na; ++l)
+      for (int w = 0; w < m; ++w) {
+        const double lam = double(l) / na;
+        ring[size_t(l)][size_t(w)] = addCapVertex((1 - lam) * ring2d[size_t(w)] + lam * square[size_t(w)], w);
+      }
+    const size_t begin = Q.quads.size();
+    for (int l = 0; l < na; ++l)
+      for (int w = 0; w < m; ++w) {
+        const size_t w1 = size_t((w + 1) % m);
+        Q.quads.push_back({ring[size_t(l)][size_t(w)], ring[size_t(l)][w1], ring[size_t(l) + 1][w1], ring[size_t(l) + 1][size_t(w)]});
+      }
+    // The k x k grid inside the square: boundary (a, b) is walk step walkOf(a, b).
+    auto walkOf = [&](int a, int b) {
+      if (b == 0) return a;
+      if (a == k) return k + b;
+      if (b == k) return 3 * k - a;
+      return (4 * k - b) % (4 * k);
+    };
+    std::vector<int> vid(size_t(k + 1) * size_t(k + 1), -1);
+    auto at = [&](int a, int b) -> int& { return vid[size_t(a) * size_t(k + 1) + size_t(b)]; };
+    for (int a = 0; a <= k; ++a)
+      for (int b = 0; b <= k; ++b) {
+        if (a == 0 || b == 0 || a == k || b == k) {
+          at(a, b) = ring[size_t(na)][size_t(walkOf(a, b))];
+          continue;
+        }
+        // Coons patch of the four sides (their points as placed above).
+        const double x = double(a) / k, y = double(b) / k;
+        auto side = [&](int aa, int bb) { return square[size_t(walkOf(aa, bb))]; };
+        const Eigen::Vector2d xy = (1 - y) * side(a, 0) + y * side(a, k) + (1 - x) * side(0, b) + x * side(k, b) -
+                                   ((1 - x) * (1 - y) * C[0] + x * (1 - y) * C[1] + x * y * C[2] + (1 - x) * y * C[3]);
+        at(a, b) = addCapVertex(xy, walkOf(a, 0));
+      }
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) Q.quads.push_back({at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)});
+    Q.caps.emplace_back(begin, Q.quads.size());
+  };
+  if (pole_top) cap(*pole_top, 0, true);
+  if (pole_bottom) cap(*pole_bottom, R - 1, false);
   return Q;
 }
 
@@ -367,7 +515,19 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
   double angle_sum = 0, aspect_sum = 0, amin = 1e300, amax = 0, sq = 0;
   q.angle_min = 360;
   long corners = 0;
-  for (const auto& f : Q.quads) {
+  // Cap quads are checked against their cap's vector area taken along its boundary (the
+  // row around the pole), which does not depend on where the interior vertices went.
+  std::vector<Eigen::Vector3d> cap_area(Q.caps.size(), Eigen::Vector3d::Zero());
+  for (size_t c = 0; c < Q.caps.size(); ++c) {
+    std::set<std::pair<int, int>> directed_edges;
+    for (size_t fi = Q.caps[c].first; fi < Q.caps[c].second; ++fi)
+      for (int k = 0; k < 4; ++k) directed_edges.insert({Q.quads[fi][size_t(k)], Q.quads[fi][size_t((k + 1) % 4)]});
+    for (const auto& [a, b] : directed_edges)
+      if (!directed_edges.count({b, a})) cap_area[c] += 0.5 * Q.points[size_t(a)].cross(Q.points[size_t(b)]);
+  }
+  long measured = 0;
+  for (size_t fi = 0; fi < Q.quads.size(); ++fi) {
+    const auto& f = Q.quads[fi];
     const Eigen::Vector3d P[4] = {Q.points[size_t(f[0])], Q.points[size_t(f[1])], Q.points[size_t(f[2])], Q.points[size_t(f[3])]};
     double len[4];
     for (int k = 0; k < 4; ++k) {
@@ -389,12 +549,18 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
     if (area <= 1e-14 * diag * diag) ++q.degenerate;
     amin = std::min(amin, area);
     amax = std::max(amax, area);
+    if (fi >= Q.grid_quads) {
+      // A cap covers the punctured one-ring, which has no slit coordinates: no distance.
+      size_t c = 0;
+      while (c + 1 < Q.caps.size() && fi >= Q.caps[c].second) ++c;
+      if ((n1 + n2).dot(cap_area[c]) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+      continue;
+    }
     // Centre: bilinear centre against the surface point at the centre's slit coordinates.
     const Eigen::Vector3d c = 0.25 * (P[0] + P[1] + P[2] + P[3]);
-    Eigen::Vector2d t0 = Q.tau[size_t(f[0])], t2 = Q.tau[size_t(f[2])];
-    double vc = 0.5 * (t0.y() + t2.y());
-    if (t2.y() < t0.y()) vc += M_PI;  // the quad closing the period
-    const DomainHit h = loc.locate(0.5 * (t0.x() + t2.x()), vc);
+    const std::array<Eigen::Vector2d, 4> t = quadCornerTau(Q, fi);
+    const Eigen::Vector2d tc = 0.5 * (t[0] + t[2]);
+    const DomainHit h = loc.locate(tc.x(), tc.y());
     if (h.face >= 0) {
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       int k = 0;
@@ -404,15 +570,16 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       // part is a shift along the surface, not away from it).
       const double d = std::abs((c - s).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
       sq += d * d;
+      ++measured;
       q.hausdorff = std::max(q.hausdorff, d);
       // Flipped: the quad faces against the surface patch it replaces (vector areas).
-      if ((n1 + n2).dot(patchVectorArea(Q, f, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+      if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
     }
   }
   q.angle_mean = corners ? angle_sum / double(corners) : 0;
   q.aspect_mean = Q.quads.empty() ? 0 : aspect_sum / double(Q.quads.size());
   q.area_ratio = amin > 0 ? amax / amin : INFINITY;
-  q.rms_distance = Q.quads.empty() || diag == 0 ? 0 : std::sqrt(sq / double(Q.quads.size())) / diag;
+  q.rms_distance = measured == 0 || diag == 0 ? 0 : std::sqrt(sq / double(measured)) / diag;
   q.hausdorff = diag > 0 ? q.hausdorff / diag : 0;
   return q;
 }
@@ -431,12 +598,13 @@ void writeQuadObj(const std::string& path, const QuadMesh& Q, double log_rho) {
       for (int pass = 0; pass < 2; ++pass)
         for (const auto& t : Q.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI) + pass, t.x() / log_rho);
       const int n = int(Q.points.size());
-      for (const auto& q : Q.quads) {
+      for (size_t fi = 0; fi < Q.quads.size(); ++fi) {
+        const auto& q = Q.quads[fi];
+        const std::array<Eigen::Vector2d, 4> t = quadCornerTau(Q, fi);
         std::fputc('f', f);
-        const double u0 = Q.tau[size_t(q[0])].y();
         for (int k = 0; k < 4; ++k) {
           const int v = q[size_t(k)];
-          const bool wrap = Q.tau[size_t(v)].y() < u0 - M_PI;  // column 0 seen from the last column
+          const bool wrap = t[size_t(k)].y() >= 2 * M_PI;  // column 0 seen from the last column
           std::fprintf(f, " %d/%d", v + 1, v + 1 + (wrap ? n : 0));
         }
         std::fputc('\n', f);

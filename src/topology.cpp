@@ -471,6 +471,22 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     R.modifications.push_back(mod);
   }
   R.loops = boundaryLoops(M);
+  // Each puncture's loop is the link of the removed vertex: the loop whose farthest vertex
+  // is nearest to the removed position.
+  for (const auto& mod : R.modifications) {
+    if (mod.kind != "puncture") continue;
+    Pole pole;
+    pole.position = mod.position;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t l = 0; l < R.loops.size(); ++l) {
+      double far = 0;
+      for (auto v : R.loops[l].vertices) far = std::max(far, (toEigen(M.point(v)) - mod.position).norm());
+      if (far < best) { best = far; pole.loop = int(l); }
+    }
+    if (pole.loop < 0) continue;
+    for (auto v : R.loops[size_t(pole.loop)].vertices) pole.link.push_back(toEigen(M.point(v)));
+    R.poles.push_back(pole);
+  }
   return R;
 }
 

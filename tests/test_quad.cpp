@@ -27,6 +27,41 @@ Remeshed remesh(const Mapped& m, long quads) {
   r.quality = measureQuads(r.q, m.mesh, loc);
   return r;
 }
+// Boundary loops of a quad mesh (edges used by one quad, grouped by connectivity).
+int boundaryLoopCount(const QuadMesh& q) {
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& f : q.quads)
+    for (int k = 0; k < 4; ++k) ++edges[std::minmax(f[size_t(k)], f[size_t((k + 1) % 4)])];
+  std::map<int, std::vector<int>> adj;
+  for (const auto& [e, c] : edges)
+    if (c == 1) { adj[e.first].push_back(e.second); adj[e.second].push_back(e.first); }
+  std::set<int> seen;
+  int loops = 0;
+  for (const auto& [v, n] : adj) {
+    if (seen.count(v)) continue;
+    ++loops;
+    std::vector<int> stack{v};
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      if (!seen.insert(x).second) continue;
+      for (int y : adj[x]) stack.push_back(y);
+    }
+  }
+  return loops;
+}
+
+// V - E + F of a quad mesh.
+long eulerCharacteristic(const QuadMesh& q) {
+  std::set<std::pair<int, int>> edges;
+  std::set<int> verts;
+  for (const auto& f : q.quads)
+    for (int k = 0; k < 4; ++k) {
+      edges.insert(std::minmax(f[size_t(k)], f[size_t((k + 1) % 4)]));
+      verts.insert(f[size_t(k)]);
+    }
+  return long(verts.size()) - long(edges.size()) + long(q.quads.size());
+}
 }  // namespace
 
 TEST(Quad, CylinderGivesAPerfectGrid) {
@@ -55,6 +90,37 @@ TEST(Quad, AnnulusGivesAGridWithoutIrregularVertices) {
   EXPECT_EQ(r.quality.flipped, 0);
 }
 
+TEST(Quad, ClosedSurfaceGivesAClosedQuadMesh) {
+  // A sphere is punctured twice to be mapped; the quad mesh closes both punctures again with
+  // pole caps: no boundary, Euler characteristic 2, and exactly the eight valence-3 cap
+  // corners as irregular vertices (as on a cube).
+  auto m = mapMesh(meshSphere(1.0, 4));
+  ASSERT_EQ(m.topo.poles.size(), 2u);
+  DomainLocator loc(m.mesh, m.map);
+  for (double grading : {0.0, 1.0}) {
+    QuadOptions o;
+    o.quads = 1500;
+    o.grading = grading;
+    o.poles = m.topo.poles;
+    const QuadMesh q = quadRemesh(m.mesh, m.map, loc, o);
+    const QuadQuality qq = measureQuads(q, m.mesh, loc);
+    EXPECT_EQ(boundaryLoopCount(q), 0) << grading;
+    EXPECT_EQ(eulerCharacteristic(q), 2) << grading;
+    EXPECT_EQ(qq.irregular_vertices, 8) << grading;
+    EXPECT_EQ(qq.flipped, 0) << grading;
+    EXPECT_EQ(qq.nonmanifold, 0) << grading;
+    EXPECT_EQ(qq.degenerate, 0) << grading;
+    EXPECT_GT(qq.angle_min, 10.0) << grading;
+    EXPECT_LT(qq.angle_max, 170.0) << grading;
+    EXPECT_NEAR(double(q.quads.size()), 1500, 300) << grading;
+    // Every vertex, cap vertices included, lies on the input (a polyhedron in the unit sphere).
+    for (const auto& p : q.points) {
+      EXPECT_LE(p.norm(), 1 + 1e-12);
+      EXPECT_GT(p.norm(), 0.99);
+    }
+  }
+}
+
 TEST(Quad, CircleDomainHasTwoIrregularVerticesPerSlit) {
   auto m = mapMesh(makePlanarThreeHoles(0.04));
   Remeshed r = remesh(m, 3000);
@@ -75,26 +141,7 @@ TEST(Quad, CircleDomainHasTwoIrregularVerticesPerSlit) {
     }
   }
   // Every hole survives: boundary loops of the quad mesh = loops of the input.
-  std::map<std::pair<int, int>, int> edges;
-  for (const auto& f : r.q.quads)
-    for (int k = 0; k < 4; ++k) ++edges[std::minmax(f[size_t(k)], f[size_t((k + 1) % 4)])];
-  std::map<int, std::vector<int>> adj;
-  for (const auto& [e, c] : edges)
-    if (c == 1) { adj[e.first].push_back(e.second); adj[e.second].push_back(e.first); }
-  std::set<int> seen;
-  int loops = 0;
-  for (const auto& [v, n] : adj) {
-    if (seen.count(v)) continue;
-    ++loops;
-    std::vector<int> stack{v};
-    while (!stack.empty()) {
-      const int x = stack.back();
-      stack.pop_back();
-      if (!seen.insert(x).second) continue;
-      for (int y : adj[x]) stack.push_back(y);
-    }
-  }
-  EXPECT_EQ(loops, 4);
+  EXPECT_EQ(boundaryLoopCount(r.q), 4);
 }
 
 TEST(Quad, SlitsAtAlmostTheSameLevelShareOneSnappedRow) {
@@ -159,6 +206,7 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
     MapResult r = runSlitMap(req, p);
     DomainLocator loc(r.surface.clean.mesh, r.map);
     QuadOptions o;
+    o.poles = r.surface.topology.poles;
     for (long density : {2000L, 8000L}) {
     o.quads = density;
     QuadMesh q = quadRemesh(r.surface.clean.mesh, r.map, loc, o);
@@ -168,7 +216,10 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
                 f, qq.quads, qq.irregular_vertices, r.surface.topology.loops.size() - 2, qq.angle_min, qq.angle_mean,
                 qq.angle_max, qq.flipped, qq.degenerate, qq.rms_distance, qq.hausdorff);
     EXPECT_EQ(qq.nonmanifold, 0) << f;
-    EXPECT_EQ(qq.irregular_vertices, long(2 * (r.surface.topology.loops.size() - 2))) << f;
+    // Slit ends (two per slit) and the four corners of each pole cap; holes kept, punctures closed.
+    const long poles = long(r.surface.topology.poles.size()), slits = long(r.surface.topology.loops.size()) - 2;
+    EXPECT_EQ(qq.irregular_vertices, 2 * slits + 4 * poles) << f;
+    EXPECT_EQ(boundaryLoopCount(q), long(r.surface.topology.loops.size()) - poles) << f;
     EXPECT_EQ(qq.flipped, 0) << f << " at " << density;
     EXPECT_EQ(qq.degenerate, 0) << f << " at " << density;
     }
@@ -204,6 +255,39 @@ TEST(Cage, FittingBringsTheLimitSurfaceOntoTheCylinder) {
   EXPECT_LT(c.fitted.rms * 5, c.unfitted.rms);
   EXPECT_LT(c.fitted.rms, 1e-3);
   EXPECT_LT(c.solve_residual, 1e-10);
+}
+
+TEST(Cage, ClosedSurfaceGivesAClosedLimitSurface) {
+  // The capped quad mesh of a sphere as a cage: the fitted limit surface is closed (every
+  // tessellation edge shared by two triangles once coincident points are merged) and fits.
+  auto m = mapMesh(meshSphere(1.0, 4));
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = 1000;
+  o.poles = m.topo.poles;
+  Cage c = buildCageChoosingGrading(m.mesh, m.map, loc, o, kDefaultCageGradings, CageOptions{});
+  std::printf("sphere cage: %zu faces, grading %.0f, fitted RMS %.2e max %.2e, unfitted RMS %.2e max %.2e\n",
+              c.quads.quads.size(), c.grading, c.fitted.rms, c.fitted.max, c.unfitted.rms, c.unfitted.max);
+  EXPECT_EQ(c.grading, 0.0);  // smooth: the square quads fit better
+  EXPECT_LT(c.fitted.rms * 5, c.unfitted.rms);
+  const Tessellation T = limitTessellation(c.quads, c.points, 2);
+  std::map<std::array<long, 3>, int> weld;
+  std::vector<int> id(T.points.size());
+  for (size_t i = 0; i < T.points.size(); ++i) {
+    const std::array<long, 3> key{std::lround(T.points[i].x() * 1e6), std::lround(T.points[i].y() * 1e6),
+                                  std::lround(T.points[i].z() * 1e6)};
+    id[i] = weld.emplace(key, int(weld.size())).first->second;
+  }
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : T.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = id[size_t(t[size_t(k)])], b = id[size_t(t[size_t((k + 1) % 3)])];
+      if (a != b) ++edges[std::minmax(a, b)];
+    }
+  long open = 0;
+  for (const auto& [e, n] : edges) open += n == 1 ? 1 : 0;
+  EXPECT_EQ(open, 0);
+  for (const auto& p : T.points) EXPECT_NEAR(p.norm(), 1.0, 0.01);
 }
 
 TEST(Cage, WrittenCageReproducesTheReportedDeviation) {

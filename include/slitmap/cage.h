@@ -21,10 +21,12 @@
 
 namespace slitmap {
 
-// Cages are built on a quad remesh graded by the conformal factor (QuadOptions::grading):
-// the fit error lives where cage faces are large on the surface, and grading evens them out
-// (measured on the corpus: area-weighted fitted RMS 1.5-3.4x lower than with square quads).
-inline constexpr double kDefaultCageGrading = 1.0;
+// Cages are built on the quad remesh, square (grading 0) or graded by the conformal factor
+// (QuadOptions::grading, 1: about even spacing on the surface). On scans the fit error lives
+// where cage faces are large on the surface and grading 1 evens them out (corpus:
+// area-weighted fitted RMS 1.5-3.4x lower); on smooth surfaces square faces fit better (a
+// sphere: 4x lower at grading 0). By default both are fitted and the better one is kept.
+inline const std::vector<double> kDefaultCageGradings = {0.0, 1.0};
 
 struct CageOptions {
   bool fit = true;
@@ -44,10 +46,16 @@ struct Cage {
   CageDeviation fitted, unfitted;
   double solve_residual = 0;
   long samples = 0;
+  double grading = 0;  // of the quad remesh the cage was built on
 };
 
 Cage buildCage(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadMesh& quads,
                const CageOptions& options);
+
+// The cage on the quad remesh (options `quads`, poles) at each of `gradings`, keeping the
+// one with the lowest fitted area-weighted RMS (the first on ties).
+Cage buildCageChoosingGrading(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, QuadOptions quads,
+                              const std::vector<double>& gradings, const CageOptions& options);
 
 // Limit-surface deviation of control points P over the cage topology (OpenSubdiv limit
 // stencils at a 5x5 grid per face) against the input at the same slit coordinates.

@@ -42,12 +42,21 @@ struct TopologyOptions {
   std::vector<Eigen::Vector3d> punctures;  // --puncture points (nearest vertex is used)
 };
 
+// A puncture: the loop it left (the link of the removed vertex) and the removed vertex's
+// position. Remeshes close such loops again (a pole), so a closed input stays closed.
+struct Pole {
+  int loop = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> link;  // the loop's vertices: with position, the removed fan
+};
+
 struct TopologyResult {
   int genus_in = 0;
   int boundaries_in = 0;
   std::vector<Modification> modifications;
   long edges_split = 0;
   std::vector<BoundaryLoop> loops;  // of the edited mesh
+  std::vector<Pole> poles;          // loops that are punctures (not holes of the input)
 };
 
 // Edits mesh in place as described above. Throws InputError if it cannot.

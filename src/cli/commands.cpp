@@ -164,6 +164,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
   progress.begin("locator");
   DomainLocator loc(M, r.map);
   progress.begin("quad");
+  qo.poles = r.surface.topology.poles;
   QuadMesh q = quadRemesh(M, r.map, loc, qo);
   progress.begin("quad_quality");
   QuadQuality qq = measureQuads(q, M, loc);
@@ -204,8 +205,9 @@ int cmdCage(const std::vector<std::string>& argv) {
                 "Catmull-Clark control cage for OpenSubdiv on the quad remesh, its control points fitted\n"
                 "(least squares over OpenSubdiv limit stencils) so the limit surface matches the input.\n\n"
                 "  --quads N        cage density (default 2000)\n"
-                "  --grade G        grade rows and columns by the conformal factor, 0..4 (default 1;\n"
-                "                   0: the square-quad remesh)\n"
+                "  --grade G|auto   grade rows and columns by the conformal factor, 0..4 (0: the square\n"
+                "                   quad remesh; 1: about even spacing on the surface); auto (default)\n"
+                "                   fits both 0 and 1 and keeps the lower area-weighted RMS\n"
                 "  --no-fit         keep the quad vertices as control points\n"
                 "  --limit FILE     also write the limit surface tessellated at --level K (default 3)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
@@ -226,7 +228,8 @@ int cmdCage(const std::vector<std::string>& argv) {
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 2000);
-  qo.grading = a.getDouble("--grade", kDefaultCageGrading);
+  std::vector<double> gradings = kDefaultCageGradings;
+  if (a.has("--grade") && a.get("--grade") != "auto") gradings = {a.getDouble("--grade", 0.0)};
   if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
   const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
@@ -234,11 +237,11 @@ int cmdCage(const std::vector<std::string>& argv) {
   const TriMesh& M = r.surface.clean.mesh;
   progress.begin("quad");
   DomainLocator loc(M, r.map);
-  QuadMesh q = quadRemesh(M, r.map, loc, qo);
+  qo.poles = r.surface.topology.poles;
   progress.begin("cage_fit");
   CageOptions co;
   co.fit = !a.has("--no-fit");
-  Cage cage = buildCage(M, r.map, loc, q, co);
+  Cage cage = buildCageChoosingGrading(M, r.map, loc, qo, gradings, co);
   progress.begin("write");
   writeCageObj(out, cage.quads, cage.points);
   if (!limit.empty()) writeLimitObj(limit, cage.quads, cage.points, level, r.map.log_rho);
@@ -254,7 +257,7 @@ int cmdCage(const std::vector<std::string>& argv) {
                  {"fitted", !a.has("--no-fit")},
                  {"samples", cage.samples},
                  {"solve_residual", cage.solve_residual},
-                 {"grading", qo.grading},
+                 {"grading", cage.grading},
                  {"deviation_fitted", {{"rms", cage.fitted.rms}, {"max", cage.fitted.max}, {"rms_per_sample", cage.fitted.rms_per_sample}}},
                  {"deviation_unfitted", {{"rms", cage.unfitted.rms}, {"max", cage.unfitted.max}, {"rms_per_sample", cage.unfitted.rms_per_sample}}},
                  {"scheme", "catmark"},

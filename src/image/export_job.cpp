@@ -34,8 +34,15 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
   DomainLocator loc(M, S);
   QuadOptions qo;
   qo.quads = quads;
-  qo.grading = kind == "quad" ? 0.0 : kDefaultCageGrading;
-  QuadMesh q = quadRemesh(M, S, loc, qo);
+  qo.poles = A.map.surface.topology.poles;
+  QuadMesh q;
+  Cage cage;
+  if (kind == "quad") {
+    q = quadRemesh(M, S, loc, qo);
+  } else {
+    cage = buildCageChoosingGrading(M, S, loc, qo, kDefaultCageGradings, CageOptions{});
+    q = cage.quads;
+  }
   st.quads = long(q.quads.size());
   // The derived surface as a triangle soup whose corner UVs are its atlas coordinates
   // (no slit gap: the layout of the derived surface is the exact conformal one).
@@ -45,19 +52,15 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
   if (kind == "quad") {
     if (!also_write_dir.empty()) writeQuadObj((std::filesystem::path(also_write_dir) / "quad.obj").string(), q, S.log_rho);
     soup.positions = q.points;
-    for (const auto& f : q.quads) {
-      Eigen::Vector2d t[4];
-      for (int k = 0; k < 4; ++k) {
-        t[k] = q.tau[size_t(f[size_t(k)])];
-        if (k > 0 && t[k].y() < t[0].y() - M_PI) t[k].y() += 2 * M_PI;
-      }
+    for (size_t fi = 0; fi < q.quads.size(); ++fi) {
+      const auto& f = q.quads[fi];
+      const std::array<Eigen::Vector2d, 4> t = quadCornerTau(q, fi);
       soup.triangles.push_back({f[0], f[1], f[2]});
       soup.corner_uv.push_back({uvOf(t[0]), uvOf(t[1]), uvOf(t[2])});
       soup.triangles.push_back({f[0], f[2], f[3]});
       soup.corner_uv.push_back({uvOf(t[0]), uvOf(t[2]), uvOf(t[3])});
     }
   } else {
-    Cage cage = buildCage(M, S, loc, q, CageOptions{});
     st.control_points = long(cage.points.size());
     st.fitted_rms = cage.fitted.rms;
     st.unfitted_rms = cage.unfitted.rms;

@@ -171,6 +171,7 @@ int cmdRun(const std::vector<std::string>& argv) {
                                                        (std::filesystem::path(out) / "model_limit.glb").string(), progress, out);
   QuadOptions qo;
   qo.quads = 4 * quads;
+  qo.poles = r.map.surface.topology.poles;
   {
     progress.begin("quad");
     DomainLocator loc(r.map.surface.clean.mesh, r.map.map);
