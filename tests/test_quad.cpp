@@ -271,12 +271,24 @@ TEST(Cage, ClosedSurfaceGivesAClosedLimitSurface) {
   EXPECT_EQ(c.grading, 0.0);  // smooth: the square quads fit better
   EXPECT_LT(c.fitted.rms * 5, c.unfitted.rms);
   const Tessellation T = limitTessellation(c.quads, c.points, 2);
-  std::map<std::array<long, 3>, int> weld;
+  // Merge points closer than 1e-6 (cells of that size, searching the 27 around each point).
+  std::map<std::array<long, 3>, std::vector<int>> cells;
   std::vector<int> id(T.points.size());
+  int reps = 0;
   for (size_t i = 0; i < T.points.size(); ++i) {
-    const std::array<long, 3> key{std::lround(T.points[i].x() * 1e6), std::lround(T.points[i].y() * 1e6),
-                                  std::lround(T.points[i].z() * 1e6)};
-    id[i] = weld.emplace(key, int(weld.size())).first->second;
+    const Eigen::Vector3d& x = T.points[i];
+    const std::array<long, 3> c{std::lround(x.x() * 1e6), std::lround(x.y() * 1e6), std::lround(x.z() * 1e6)};
+    id[i] = -1;
+    for (long dx = -1; dx <= 1 && id[i] < 0; ++dx)
+      for (long dy = -1; dy <= 1 && id[i] < 0; ++dy)
+        for (long dz = -1; dz <= 1 && id[i] < 0; ++dz) {
+          auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells.end()) continue;
+          for (int j : it->second)
+            if ((T.points[size_t(j)] - x).norm() < 1e-6) { id[i] = id[size_t(j)]; break; }
+        }
+    if (id[i] < 0) id[i] = reps++;
+    cells[c].push_back(int(i));
   }
   std::map<std::pair<int, int>, int> edges;
   for (const auto& t : T.triangles)
