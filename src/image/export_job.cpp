@@ -78,7 +78,9 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
   }
   soup.polygons_read = long(soup.triangles.size());
   CleanOptions co;
-  co.weld_eps = 1e-9 * boundingBoxDiagonal(soup.positions);  // limit patches share edges up to rounding
+  // Limit patches share edges up to the rounding of float stencil weights (~1e-7 of the
+  // coordinates); distinct tessellation points are far further apart.
+  co.weld_eps = 1e-6 * boundingBoxDiagonal(soup.positions);
   CleanMesh target;
   cleanMesh(soup, co, target);
   progress.begin(kind + "_bake");
