@@ -188,13 +188,13 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   const int n_caps = (pole_top ? 1 : 0) + (pole_bottom ? 1 : 0);
   if (n_caps > 0) {
     // The caps' quads count against the requested total (they are one-ring sized).
-    m = (m + 3) / 4 * 4;
+    m = std::max(4, 4 * int(std::lround(m / 4.0)));
     const int m0 = m;
     for (int it = 0; it < 4 && opt.quads > 0; ++it) {  // fixed point: caps shrink with m
       const double cap_quads = n_caps * (double(m / 4) * (m / 4) + double(capRings(m)) * m);
       const double grid = std::max(0.5 * double(opt.quads), double(opt.quads) - cap_quads);
       m = std::max(4, int(std::lround(P / std::sqrt(A / grid))));
-      m = std::min(m0, (m + 3) / 4 * 4);
+      m = std::min(m0, std::max(4, 4 * int(std::lround(m / 4.0))));
     }
   }
   if (double(m) * std::max(1.0, A / P / side) > 5e7) throw InputError("quad: the requested density is absurd (over 50M quads)");
