@@ -160,11 +160,24 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   const auto& offsets = table->GetOffsets();
   const auto& idx = table->GetControlIndices();
   const auto& w = table->GetWeights();
+  // Rows are weighted by sqrt of their face's surface area (relative to the mean), so the
+  // least squares minimizes the same area-weighted error the deviation reports.
+  std::vector<double> row_w(size_t(rows), 1.0);
+  {
+    std::vector<double> area(Q.quads.size(), 0);
+    double mean = 0;
+    for (size_t f = 0; f < Q.grid_quads; ++f) {
+      const auto& q = Q.quads[f];
+      area[f] = 0.5 * (Q.points[size_t(q[2])] - Q.points[size_t(q[0])]).cross(Q.points[size_t(q[3])] - Q.points[size_t(q[1])]).norm();
+      mean += area[f] / double(std::max<size_t>(1, Q.grid_quads));
+    }
+    for (int k = 0; k < rows; ++k) row_w[size_t(k)] = mean > 0 ? std::sqrt(std::max(area[size_t(S.face[size_t(k)])] / mean, 1e-6)) : 1.0;
+  }
   Eigen::MatrixXd X(rows, 3);
   for (int k = 0; k < rows; ++k) {
     for (int j = 0; j < sizes[size_t(k)]; ++j)
-      trip.emplace_back(k, idx[size_t(offsets[size_t(k)] + j)], double(w[size_t(offsets[size_t(k)] + j)]));
-    X.row(k) = targetOf(S, size_t(k), loc).transpose();
+      trip.emplace_back(k, idx[size_t(offsets[size_t(k)] + j)], row_w[size_t(k)] * double(w[size_t(offsets[size_t(k)] + j)]));
+    X.row(k) = row_w[size_t(k)] * targetOf(S, size_t(k), loc).transpose();
   }
   Eigen::SparseMatrix<double> W(rows, cols);
   W.setFromTriplets(trip.begin(), trip.end());
