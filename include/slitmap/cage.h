@@ -2,13 +2,17 @@
 //
 // The quad remesh is the cage topology: a Far::TopologyRefiner (Catmull-Clark, boundary
 // interpolation EDGE_AND_CORNER, so rim and slit boundaries are boundaries and their valence-2
-// vertices corners). Every cage face is a ptex face; a point (s, t) of face f has slit
+// vertices corners). Every cage face is a ptex face; a point (s, t) of a grid face f has slit
 // coordinates bilinear in the face's corner (u, v), so the input surface point that the limit
 // surface should pass through is known exactly through the shared domain. Fitting solves the
-// least-squares problem  min_P sum_k |sum_i w_ki P_i - x_k|^2  over the cage points P, with
-// w the rows of Far::LimitStencilTable at the cage vertices and at extra samples per face and
-// x_k the input points at the same (u, v); the normal equations (W^T W + eps I) P = W^T X are
-// solved with the project's sparse Cholesky, residual checked.
+// weighted least-squares problem  min_P sum_k a_k |sum_i w_ki P_i - x_k|^2  over the cage
+// points P, with w the rows of Far::LimitStencilTable at the cage vertices and at extra
+// samples per grid face, x_k the input points at the same (u, v) and a_k the sample's face
+// area over the mean (so the fit minimizes the area-weighted error the deviation reports).
+// Pole-cap vertices (the punctured one-ring has no slit coordinates) are pinned to their
+// positions on the input with weight trace(W^T W)/n, every other vertex gets a 1e-10 ridge
+// toward its quad position: (W^T A W + D) P = W^T A X + D P0, solved with the project's sparse
+// Cholesky, residual checked.
 #pragma once
 
 #include <Eigen/Core>
