@@ -1,5 +1,8 @@
 #include "slitmap/cage.h"
 
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
+#include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/ptexIndices.h>
 #include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
@@ -102,41 +105,105 @@ double diagonal(const QuadMesh& Q) {
 
 }  // namespace
 
-CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
-                             const DomainLocator& loc) {
-  auto refiner = makeRefiner(Q);
-  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
-  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+namespace {
+// Deviation of limit points X (one per sample of S) from the input at the samples' slit
+// coordinates: area-weighted RMS, per-sample RMS and max, relative to the bbox diagonal.
+// Each face's samples stand for its area on the surface (the quad vertices lie on the
+// input), so the RMS is the surface integral sqrt(int |e|^2 dA / A), not a per-face
+// average that the many tiny faces near a puncture would dilute.
+CageDeviation deviationOf(const QuadMesh& Q, const Samples& S, const std::vector<Eigen::Vector3d>& X,
+                          const DomainLocator& loc) {
   CageDeviation d;
   double sq = 0, wsq = 0, wsum = 0;
-  // Each face's samples stand for its area on the surface (the quad vertices lie on the
-  // input), so the RMS is the surface integral sqrt(int |e|^2 dA / A), not a per-face
-  // average that the many tiny faces near a puncture would dilute.
   std::vector<double> face_area(Q.quads.size());
   for (size_t f = 0; f < Q.quads.size(); ++f) {
     const auto& q = Q.quads[f];
     const Eigen::Vector3d a = Q.points[size_t(q[2])] - Q.points[size_t(q[0])], b = Q.points[size_t(q[3])] - Q.points[size_t(q[1])];
     face_area[f] = 0.5 * a.cross(b).norm();
   }
-  const int n = table->GetNumStencils();
-  const auto& sizes = table->GetSizes();
-  const auto& offsets = table->GetOffsets();
-  const auto& idx = table->GetControlIndices();
-  const auto& w = table->GetWeights();
-  for (int k = 0; k < n; ++k) {
-    Eigen::Vector3d x = Eigen::Vector3d::Zero();
-    for (int j = 0; j < sizes[size_t(k)]; ++j) x += double(w[size_t(offsets[size_t(k)] + j)]) * P[size_t(idx[size_t(offsets[size_t(k)] + j)])];
-    const double e = (x - targetOf(S, size_t(k), loc)).norm();
+  for (size_t k = 0; k < X.size(); ++k) {
+    const double e = (X[k] - targetOf(S, k, loc)).norm();
     sq += e * e;
-    wsq += face_area[size_t(S.face[size_t(k)])] * e * e;
-    wsum += face_area[size_t(S.face[size_t(k)])];
+    wsq += face_area[size_t(S.face[k])] * e * e;
+    wsum += face_area[size_t(S.face[k])];
     d.max = std::max(d.max, e);
   }
   const double diag = diagonal(Q);
   d.rms = wsum > 0 ? std::sqrt(wsq / wsum) / diag : 0;
-  d.rms_per_sample = std::sqrt(sq / std::max(1, n)) / diag;
+  d.rms_per_sample = std::sqrt(sq / double(std::max<size_t>(1, X.size()))) / diag;
   d.max /= diag;
   return d;
+}
+
+// A control point for OpenSubdiv's primvar interpolation (Clear / AddWithWeight).
+struct Point3 {
+  double p[3] = {0, 0, 0};
+  void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0; }
+  void AddWithWeight(const Point3& s, double w) {
+    p[0] += w * s.p[0];
+    p[1] += w * s.p[1];
+    p[2] += w * s.p[2];
+  }
+};
+}  // namespace
+
+CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
+                             const DomainLocator& loc) {
+  auto refiner = makeRefiner(Q);
+  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
+  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  const auto& sizes = table->GetSizes();
+  const auto& offsets = table->GetOffsets();
+  const auto& idx = table->GetControlIndices();
+  const auto& w = table->GetWeights();
+  std::vector<Eigen::Vector3d> X(size_t(table->GetNumStencils()), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < X.size(); ++k)
+    for (int j = 0; j < sizes[k]; ++j) X[k] += double(w[size_t(offsets[k] + j)]) * P[size_t(idx[size_t(offsets[k] + j)])];
+  return deviationOf(Q, S, X, loc);
+}
+
+CageDeviation limitDeviationByPatches(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
+                                      const DomainLocator& loc) {
+  auto refiner = makeRefiner(Q);
+  Far::PatchTableFactory::Options popt(3);
+  popt.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+  popt.SetPatchPrecision<double>();
+  std::unique_ptr<const Far::PatchTable> patches(Far::PatchTableFactory::Create(*refiner, popt));
+  if (!patches) throw InternalError("OpenSubdiv could not build the patch table");
+  // Vertices of every refinement level, then the patches' local points.
+  const int total = refiner->GetNumVerticesTotal(), local = patches->GetNumLocalPoints();
+  std::vector<Point3> V(size_t(total + local));
+  for (size_t i = 0; i < P.size(); ++i)
+    for (int c = 0; c < 3; ++c) V[i].p[c] = P[i][c];
+  Far::PrimvarRefinerReal<double> primvar(*refiner);
+  Point3* src = V.data();
+  for (int level = 1; level <= refiner->GetMaxLevel(); ++level) {
+    Point3* dst = src + refiner->GetLevel(level - 1).GetNumVertices();
+    primvar.Interpolate(level, src, dst);
+    src = dst;
+  }
+  // (PatchTable::ComputeLocalPointValues reads float stencils; these are double.)
+  if (local > 0) {
+    const Far::StencilTableReal<double>* lp = patches->GetLocalPointStencilTable<double>();
+    if (!lp) throw InternalError("OpenSubdiv patch table without local point stencils");
+    lp->UpdateValues(V.data(), V.data() + total);
+  }
+  Far::PatchMap map(*patches);
+  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
+  std::vector<Eigen::Vector3d> X;
+  X.reserve(S.tau.size());
+  double wP[20], wDs[20], wDt[20];
+  for (const auto& a : S.arrays)
+    for (int i = 0; i < a.numLocations; ++i) {
+      const Far::PatchTable::PatchHandle* h = map.FindPatch(a.ptexIdx, a.s[i], a.t[i]);
+      if (!h) throw InternalError("OpenSubdiv patch map: no patch at a sample");
+      patches->EvaluateBasis(*h, double(a.s[i]), double(a.t[i]), wP, wDs, wDt);
+      const Far::ConstIndexArray cvs = patches->GetPatchVertices(*h);
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      for (int k = 0; k < cvs.size(); ++k) x += wP[k] * Eigen::Vector3d(V[size_t(cvs[k])].p[0], V[size_t(cvs[k])].p[1], V[size_t(cvs[k])].p[2]);
+      X.push_back(x);
+    }
+  return deviationOf(Q, S, X, loc);
 }
 
 Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const QuadMesh& Q, const CageOptions& opt) {

@@ -270,6 +270,11 @@ TEST(Cage, ClosedSurfaceGivesAClosedLimitSurface) {
               c.quads.quads.size(), c.grading, c.fitted.rms, c.fitted.max, c.unfitted.rms, c.unfitted.max);
   EXPECT_EQ(c.grading, 0.0);  // smooth: the square quads fit better
   EXPECT_LT(c.fitted.rms * 5, c.unfitted.rms);
+  // The cap corners are extraordinary vertices: the patch-table path (Gregory end caps)
+  // agrees with the limit stencils there too.
+  const CageDeviation by_patches = limitDeviationByPatches(c.quads, c.points, m.mesh, loc);
+  EXPECT_NEAR(by_patches.rms, c.fitted.rms, 1e-4 * c.fitted.rms);
+  EXPECT_NEAR(by_patches.max, c.fitted.max, 1e-4 * c.fitted.max);
   const Tessellation T = limitTessellation(c.quads, c.points, 2);
   // Merge points closer than 1e-6 (cells of that size, searching the 27 around each point).
   std::map<std::array<long, 3>, std::vector<int>> cells;
@@ -321,6 +326,13 @@ TEST(Cage, WrittenCageReproducesTheReportedDeviation) {
   const CageDeviation again = limitDeviation(c.quads, P, m.mesh, loc);
   EXPECT_NEAR(again.rms, c.fitted.rms, 1e-12);
   EXPECT_NEAR(again.max, c.fitted.max, 1e-12);
+  // And through the other OpenSubdiv evaluation path: Far::PatchTable + Far::PatchMap in
+  // double precision (the limit stencils carry float weights: agreement to float precision).
+  const CageDeviation by_patches = limitDeviationByPatches(c.quads, P, m.mesh, loc);
+  std::printf("round trip: stencils RMS %.9e max %.9e, patch table RMS %.9e max %.9e\n", again.rms, again.max,
+              by_patches.rms, by_patches.max);
+  EXPECT_NEAR(by_patches.rms, c.fitted.rms, 1e-4 * c.fitted.rms);
+  EXPECT_NEAR(by_patches.max, c.fitted.max, 1e-4 * c.fitted.max);
   EXPECT_LT(c.fitted.rms, c.unfitted.rms);
   writeLimitObj((dir / "limit.obj").string(), c.quads, c.points, 2, m.map.log_rho);
   EXPECT_TRUE(std::filesystem::exists(dir / "limit.obj"));

@@ -66,6 +66,12 @@ Cage buildCageChoosingGrading(const TriMesh& mesh, const SlitMap& map, const Dom
 CageDeviation limitDeviation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, const TriMesh& mesh,
                              const DomainLocator& locator);
 
+// The same deviation with the limit surface evaluated through Far::PatchTable (Gregory end
+// caps, double precision) and Far::PatchMap instead of limit stencils: an independent
+// OpenSubdiv evaluation path, used to check a written cage.
+CageDeviation limitDeviationByPatches(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
+                                      const TriMesh& mesh, const DomainLocator& locator);
+
 // The limit surface tessellated at level K: (2^K + 1)^2 points per face with their slit
 // coordinates (v unwrapped per face), two triangles per grid cell.
 struct Tessellation {
@@ -74,6 +80,12 @@ struct Tessellation {
   std::vector<std::array<int, 3>> triangles;
 };
 Tessellation limitTessellation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, int level);
+
+// The same deviation with the limit surface evaluated through Far::PatchTable (Gregory end
+// caps, double precision) and Far::PatchMap instead of limit stencils: an independent
+// OpenSubdiv evaluation path, used to check a written cage.
+CageDeviation limitDeviationByPatches(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
+                                      const TriMesh& mesh, const DomainLocator& locator);
 
 // The limit surface tessellated at level K ((2^K + 1)^2 points per face, shared along
 // edges only by position) with (U, V) per vertex, as an OBJ of triangles.
