@@ -188,11 +188,27 @@ TEST(Quad, BadDensitiesAreRefused) {
   o.quads = 1000000000;
   EXPECT_THROW(quadRemesh(m.mesh, m.map, loc, o), InputError);
   auto dir = tempDir("quad_cli");
-  for (const char* args : {"--quads 0", "--edge-length -1", "--quads 1000000000", "--quads 10 --edge-length 0.1"}) {
+  for (const char* args : {"--quads 0", "--edge-length -1", "--quads 1000000000", "--quads 10 --edge-length 0.1",
+                           "--grade -1", "--grade 5", "--grade x"}) {
     RunResult r = runCli("quad " + std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj -o " +
                          (dir / "q.obj").string() + " --quiet " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "q.obj"));
+  }
+  for (const char* args : {"--quads 0", "--quads -3", "--grade 9", "--grade abc", "--level 7"}) {
+    RunResult r = runCli("cage " + std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj -o " +
+                         (dir / "c.obj").string() + " --quiet " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "c.obj"));
+  }
+  // An unmappable mesh (one triangle: no vertex to puncture) is refused by name, no output.
+  writeText(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  for (const char* cmd : {"quad", "cage"}) {
+    const std::string out = (dir / (std::string(cmd) + ".obj")).string();
+    RunResult r = runCli(std::string(cmd) + " " + (dir / "tri.obj").string() + " -o " + out + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("tri.obj"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
   }
 }
 

@@ -154,6 +154,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
   qo.grading = a.getDouble("--grade", 0.0);
+  if (!(qo.grading >= 0 && qo.grading <= 4)) throw InputError("quad: --grade must be between 0 and 4");
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
@@ -230,6 +231,8 @@ int cmdCage(const std::vector<std::string>& argv) {
   qo.quads = a.getLong("--quads", 2000);
   std::vector<double> gradings = kDefaultCageGradings;
   if (a.has("--grade") && a.get("--grade") != "auto") gradings = {a.getDouble("--grade", 0.0)};
+  for (double g : gradings)
+    if (!(g >= 0 && g <= 4)) throw InputError("cage: --grade must be between 0 and 4, or auto");
   if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
   const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
