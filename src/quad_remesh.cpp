@@ -556,25 +556,28 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       if ((n1 + n2).dot(cap_area[c]) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
       continue;
     }
-    // Centre: bilinear centre against the surface point at the centre's slit coordinates.
-    const Eigen::Vector3d c = 0.25 * (P[0] + P[1] + P[2] + P[3]);
+    // Distance samples: the centre and the four edge midpoints of the bilinear quad (the
+    // corners lie on the surface), each against the surface point at the same slit
+    // coordinates (a hair inside the quad, so slit rows resolve to its side), measured along
+    // that point's face normal: the tangential part of the offset is a shift along the
+    // surface, not away from it.
     const std::array<Eigen::Vector2d, 4> t = quadCornerTau(Q, fi);
-    const Eigen::Vector2d tc = 0.5 * (t[0] + t[2]);
-    const DomainHit h = loc.locate(tc.x(), tc.y());
-    if (h.face >= 0) {
-      Eigen::Vector3d s = Eigen::Vector3d::Zero();
-      int k = 0;
-      for (auto vh : M.fv_range(FaceHandle(h.face))) s += h.bary[k++] * toEigen(M.point(vh));
+    const double st[5][2] = {{0.5, 0.5}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}};
+    for (const auto& w : st) {
+      const double e = 1e-6, su = std::clamp(w[0], e, 1 - e), sv = std::clamp(w[1], e, 1 - e);
+      const Eigen::Vector3d x = (1 - w[0]) * (1 - w[1]) * P[0] + w[0] * (1 - w[1]) * P[1] + w[0] * w[1] * P[2] +
+                                (1 - w[0]) * w[1] * P[3];
+      const Eigen::Vector2d tw = (1 - su) * (1 - sv) * t[0] + su * (1 - sv) * t[1] + su * sv * t[2] + (1 - su) * sv * t[3];
+      const DomainHit h = loc.locate(tw.x(), tw.y());
+      if (h.face < 0) continue;
       const auto fn = M.calc_face_normal(FaceHandle(h.face));
-      // Distance to the surface near s: the normal component of the offset (the tangential
-      // part is a shift along the surface, not away from it).
-      const double d = std::abs((c - s).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
+      const double d = std::abs((x - pointAt(M, h)).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
       sq += d * d;
       ++measured;
       q.hausdorff = std::max(q.hausdorff, d);
-      // Flipped: the quad faces against the surface patch it replaces (vector areas).
-      if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
     }
+    // Flipped: the quad faces against the surface patch it replaces (vector areas).
+    if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
   }
   q.angle_mean = corners ? angle_sum / double(corners) : 0;
   q.aspect_mean = Q.quads.empty() ? 0 : aspect_sum / double(Q.quads.size());

@@ -74,10 +74,11 @@ std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& q, size_t f);
 // Throws InputError for a non-positive or absurd density.
 QuadMesh quadRemesh(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadOptions& options);
 
-// Distances: each quad's centre (bilinear) against the input surface at the point with the
-// same slit coordinates, measured along that point's face normal (the distance to the
-// surface's tangent plane there); RMS and max over quads, relative to the bbox diagonal.
-// Quad vertices lie on the surface, so the centres carry the deviation. A quad is flipped
+// Distances: each quad's centre and edge midpoints (bilinear) against the input surface at
+// the point with the same slit coordinates, measured along that point's face normal (the
+// distance to the surface's tangent plane there); RMS and max (the one-sided Hausdorff
+// estimate) over those samples, relative to the bbox diagonal. Quad vertices lie on the
+// surface, so these carry the deviation; pole caps are not measured. A quad is flipped
 // when its vector area points against the vector area of the surface patch it replaces
 // (1/2 of the closed integral of x cross dx along the patch's traced boundary), not against
 // one triangle normal, which on a scan is noise.
