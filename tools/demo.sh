@@ -9,4 +9,4 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j2 --target slitmap
 mkdir -p out
 ./build/slitmap run samples/face_shell.obj -o out/face_shell
-echo "wrote out/face_shell/: map.obj (UVs = slit domain), atlas/ (atlas.obj, color.png, normal.png), model.glb, report.json"
+echo "wrote out/face_shell/: map.obj (UVs = slit domain), atlas/ (atlas.obj, color.png, normal.png), model.glb, quad.obj, cage.obj, limit.obj, model_limit.glb, report.json"
