@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "slitmap/error.h"
 
@@ -282,6 +284,168 @@ void readPlyTristrips(const std::string& path, SoupImporter& soup) {
   }
 }
 
+// OBJ is read here, not by OpenMesh: OpenMesh's iostream reader plus the separate pass that
+// catches the nan/inf tokens it cannot report took 1.9 s for a 1M-triangle file, and it
+// accepts malformed numbers silently. One pass over the file in memory: v (x y z, optional
+// r g b colours), vt (u v), vn (checked, ignored), f (a, a/b, a/b/c, a//c; negative indices
+// count back), mtllib / usemtl (the map_Kd texture of each material), everything else
+// ignored. Errors name the line.
+namespace obj {
+const char* skipSpace(const char* p, const char* e) {
+  while (p < e && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+  return p;
+}
+const char* tokenEnd(const char* p, const char* e) {
+  while (p < e && *p != ' ' && *p != '\t' && *p != '\r' && *p != '\n') ++p;
+  return p;
+}
+// Parses up to `max` numbers; returns how many. Non-numbers stop the parse (count < wanted).
+int numbers(const char*& p, const char* e, double* out, int max) {
+  int n = 0;
+  while (n < max) {
+    p = skipSpace(p, e);
+    if (p >= e || *p == '\n' || *p == '#') break;
+    const char* q = p;
+    if (*q == '+') ++q;
+    auto r = std::from_chars(q, tokenEnd(q, e), out[n]);
+    if (r.ec != std::errc() || (r.ptr < e && *r.ptr != ' ' && *r.ptr != '\t' && *r.ptr != '\r' && *r.ptr != '\n')) return -1;
+    p = r.ptr;
+    ++n;
+  }
+  return n;
+}
+std::map<std::string, std::string> readMtlTextures(const fs::path& file) {
+  std::map<std::string, std::string> tex;  // material -> map_Kd
+  std::ifstream in(file);
+  std::string line, current;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    if (key == "newmtl") {
+      ss >> current;
+    } else if (key == "map_Kd" && !current.empty()) {
+      std::string tok, last;
+      while (ss >> tok) last = tok;  // options (-s, -o, ...) come first; the file name last
+      if (!last.empty()) tex[current] = last;
+    }
+  }
+  return tex;
+}
+}  // namespace obj
+
+void readObj(const std::string& path, SoupImporter& soup) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  const char* p = buf.data();
+  const char* const e = p + buf.size();
+  std::vector<Eigen::Vector2f> vts;
+  std::map<std::string, std::string> material_texture;
+  std::map<std::string, int> texture_id;  // texture file -> id (in order of first use)
+  int current_tex = -1;
+  long line = 0;
+  auto fail = [&](const std::string& what) { throw InputError(fileMessage(path, "line " + std::to_string(line) + ": " + what)); };
+  std::vector<int> poly;
+  std::vector<Eigen::Vector2f> uv;
+  while (p < e) {
+    ++line;
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p)));
+    if (!eol) eol = e;
+    p = obj::skipSpace(p, eol);
+    const char* k = p;
+    const char* ke = obj::tokenEnd(p, eol);
+    const std::string_view key(k, size_t(ke - k));
+    p = ke;
+    double v[7];
+    if (key == "v") {
+      const int n = obj::numbers(p, eol, v, 7);
+      if (n < 3) fail("a vertex needs three numeric coordinates");
+      for (int i = 0; i < n; ++i)
+        if (!std::isfinite(v[i])) fail("has a NaN or infinite coordinate");
+      soup.points.emplace_back(v[0], v[1], v[2]);
+      soup.colors.emplace_back(1, 1, 1, 1);
+      soup.has_color.push_back(0);
+      if (n >= 6) {
+        soup.colors.back() = Eigen::Vector4f(float(v[3]), float(v[4]), float(v[5]), 1.f);
+        soup.has_color.back() = 1;
+      }
+    } else if (key == "vt") {
+      const int n = obj::numbers(p, eol, v, 3);
+      if (n < 1) fail("a texture coordinate needs numbers");
+      for (int i = 0; i < n; ++i)
+        if (!std::isfinite(v[i])) fail("has a NaN or infinite coordinate");
+      vts.emplace_back(float(v[0]), n > 1 ? float(v[1]) : 0.f);
+    } else if (key == "vn") {
+      const int n = obj::numbers(p, eol, v, 3);
+      if (n < 0) fail("a normal needs numbers");
+      for (int i = 0; i < n; ++i)
+        if (!std::isfinite(v[i])) fail("has a NaN or infinite coordinate");
+    } else if (key == "f") {
+      poly.clear();
+      uv.clear();
+      bool all_uv = true, bad = false;
+      while (true) {
+        p = obj::skipSpace(p, eol);
+        if (p >= eol || *p == '#') break;
+        const char* te = obj::tokenEnd(p, eol);
+        long idx[3] = {0, 0, 0};
+        bool have[3] = {false, false, false};
+        int slot = 0;
+        const char* q = p;
+        while (q < te && slot < 3) {
+          if (*q == '/') { ++slot; ++q; continue; }
+          auto r = std::from_chars(q, te, idx[slot]);
+          if (r.ec != std::errc()) fail("malformed face index '" + std::string(p, size_t(te - p)) + "'");
+          have[slot] = true;
+          q = r.ptr;
+        }
+        if (!have[0]) fail("malformed face index '" + std::string(p, size_t(te - p)) + "'");
+        const long nv = long(soup.points.size());
+        const long vi = idx[0] < 0 ? nv + idx[0] : idx[0] - 1;
+        if (vi < 0 || vi >= nv) {
+          if (soup.bad_index < 0) { soup.bad_index = vi; soup.bad_polygon = long(soup.polygons.size()); }
+          bad = true;
+        }
+        poly.push_back(int(vi));
+        if (have[1]) {
+          const long nt = long(vts.size());
+          const long ti = idx[1] < 0 ? nt + idx[1] : idx[1] - 1;
+          if (ti < 0 || ti >= nt) fail("face references texture coordinate " + std::to_string(idx[1]) + " out of range");
+          uv.push_back(vts[size_t(ti)]);
+        } else {
+          all_uv = false;
+        }
+        p = te;
+      }
+      if (!bad) {
+        soup.polygons.push_back(poly);
+        soup.polygon_uv.emplace_back();
+        if (all_uv && !uv.empty()) soup.polygon_uv.back() = uv;
+        soup.polygon_texindex.push_back(current_tex);
+      }
+    } else if (key == "mtllib") {
+      p = obj::skipSpace(p, eol);
+      const std::string name(p, size_t(obj::tokenEnd(p, eol) - p));
+      if (!name.empty())
+        for (const auto& [m, t] : obj::readMtlTextures(fs::path(path).parent_path() / name)) material_texture[m] = t;
+    } else if (key == "usemtl") {
+      p = obj::skipSpace(p, eol);
+      const std::string name(p, size_t(obj::tokenEnd(p, eol) - p));
+      current_tex = -1;
+      if (auto it = material_texture.find(name); it != material_texture.end()) {
+        auto [t, added] = texture_id.emplace(it->second, int(texture_id.size()));
+        current_tex = t->second;
+        if (added) soup.textures[current_tex] = it->second;
+      }
+    }
+    p = eol + (eol < e ? 1 : 0);
+  }
+  // A material-less file that names one mtllib texture: OpenMesh reported it too.
+  if (soup.textures.empty() && !material_texture.empty()) soup.textures[0] = material_texture.begin()->second;
+}
+
 bool plyHasElement(const std::string& path, const std::string& name) {
   std::ifstream in(path, std::ios::binary);
   PlyHeader h = readPlyHeader(in, path);
@@ -474,6 +638,8 @@ void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out)
     out.notes.push_back("faces read from a PLY 'tristrips' element");
 }
 
+void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out);
+
 void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out) {
   if (ext == "ply") {
     std::ifstream in(path, std::ios::binary);
@@ -483,9 +649,14 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
       return;
     }
   }
+  SoupImporter soup;
+  if (ext == "obj") {
+    readObj(path, soup);
+    finishSoup(path, ext, true, soup, out);
+    return;
+  }
   if (const long line = findNonFiniteToken(path, ext))
     throw InputError(fileMessage(path, "line " + std::to_string(line) + " has a NaN or infinite coordinate"));
-  SoupImporter soup;
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceTexCoord |
                                OpenMesh::IO::Options::VertexTexCoord;
   // OpenMesh prints warnings for skipped elements; keep stderr for slitmap's own lines.
@@ -502,6 +673,12 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
     ok = false;
   }
   std::cerr.rdbuf(old);
+  finishSoup(path, ext, ok, soup, out);
+}
+
+// What every soup reader shares: errors, fan triangulation with per-corner UVs, colours,
+// the base-colour texture.
+void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out) {
   if (!ok && soup.points.empty())
     throw InputError(fileMessage(path, "cannot parse " + ext + " file (malformed or truncated)"));
   if (ext == "ply" && soup.polygons.empty() && plyHasElement(path, "tristrips")) {

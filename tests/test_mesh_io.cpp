@@ -51,6 +51,36 @@ TEST(MeshIo, ObjWithUvAndMtlTexture) {
   EXPECT_EQ(m.base_color.path, (dir / "tex.png").string());
 }
 
+TEST(MeshIo, ObjIndexFormsColoursAndErrors) {
+  auto dir = tempDir("obj_forms");
+  // Negative (relative) indices, v//vn and v/vt/vn forms, vertex colours, comments, CRLF.
+  writeText(dir / "forms.obj",
+            "# comment\r\nv 0 0 0 1 0 0\r\nv 1 0 0 0 1 0\r\nv 1 1 0 0 0 1\r\nv 0 1 0 1 1 1\r\n"
+            "vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\n"
+            "f -4//1 -3//1 -2//1\nf 1/1/1 3/3/1 4/1/1  # trailing comment\n");
+  SourceMesh m = readMesh((dir / "forms.obj").string());
+  ASSERT_EQ(m.positions.size(), 4u);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  EXPECT_EQ(m.triangles[0], (std::array<int, 3>{0, 1, 2}));
+  EXPECT_EQ(m.triangles[1], (std::array<int, 3>{0, 2, 3}));
+  ASSERT_EQ(m.vertex_colors.size(), 4u);
+  EXPECT_FLOAT_EQ(m.vertex_colors[1].y(), 1.f);
+  ASSERT_EQ(m.corner_uv.size(), 2u);  // the first face has no vt: zero UVs
+  EXPECT_FLOAT_EQ(m.corner_uv[1][1].x(), 1.f);
+  EXPECT_FLOAT_EQ(m.corner_uv[0][1].x(), 0.f);
+  // Full double precision (not rounded to float on the way in).
+  writeText(dir / "precise.obj", "v 0.1000000000000000055511151231257827 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(readMesh((dir / "precise.obj").string()).positions[0].x(), 0.1);
+  // Errors name the file and the line.
+  writeText(dir / "badv.obj", "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string e1 = expectInputError((dir / "badv.obj").string());
+  EXPECT_NE(e1.find("badv.obj: line 2"), std::string::npos) << e1;
+  writeText(dir / "badvt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/5 3/1\n");
+  EXPECT_NE(expectInputError((dir / "badvt.obj").string()).find("line 5"), std::string::npos);
+  writeText(dir / "badf.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n");
+  EXPECT_NE(expectInputError((dir / "badf.obj").string()).find("malformed face index"), std::string::npos);
+}
+
 TEST(MeshIo, PlyAsciiWithColorsAndExtraElement) {
   auto dir = tempDir("ply");
   writeText(dir / "c.ply",
