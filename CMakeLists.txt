@@ -79,7 +79,12 @@ add_library(slitmap_core
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp
+  src/grid_spacing.cpp
+  src/pole_cap.cpp
+  src/quad_mesh.cpp
   src/quad_remesh.cpp
+  src/quad_quality.cpp
+  src/quad_io.cpp
   src/cage.cpp
 )
 set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

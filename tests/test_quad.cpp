@@ -6,6 +6,8 @@
 #include "slitmap/domain_locator.h"
 #include "slitmap/error.h"
 #include "slitmap/pipeline.h"
+#include "slitmap/quad_io.h"
+#include "slitmap/quad_quality.h"
 #include "slitmap/quad_remesh.h"
 #include "test_util.h"
 #include <set>

@@ -11,6 +11,8 @@
 #include "slitmap/mapped_mesh_io.h"
 #include "slitmap/mesh_io.h"
 #include "slitmap/pipeline.h"
+#include "slitmap/quad_io.h"
+#include "slitmap/quad_quality.h"
 #include "slitmap/quad_remesh.h"
 #include "slitmap/cage.h"
 #include "slitmap/report.h"

@@ -7,6 +7,7 @@
 #include "slitmap/cage.h"
 #include "slitmap/domain_locator.h"
 #include "slitmap/mesh_clean.h"
+#include "slitmap/quad_io.h"
 #include "slitmap/quad_remesh.h"
 #include <filesystem>
 

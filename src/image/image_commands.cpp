@@ -13,6 +13,8 @@
 #include "slitmap/atlas_job.h"
 #include "slitmap/export_job.h"
 #include "slitmap/mapped_mesh_io.h"
+#include "slitmap/quad_io.h"
+#include "slitmap/quad_quality.h"
 #include "slitmap/quad_remesh.h"
 #include "slitmap/domain_locator.h"
 #include <filesystem>

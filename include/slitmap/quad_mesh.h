@@ -1,0 +1,29 @@
+// The quad mesh a remesh produces: positions on the input, slit coordinates per vertex,
+// quads counter-clockwise as the input, the grid / pole-cap split.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <utility>
+#include <vector>
+
+namespace slitmap {
+
+struct QuadMesh {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> tau;         // (u, v) of each vertex, v in [0, 2 pi)
+  std::vector<std::array<int, 4>> quads;    // counter-clockwise as the input
+  // quads[0, grid_quads) are the grid; after them come the pole caps, quads [begin, end)
+  // each. Cap vertices have no slit coordinates of their own: tau is their row's u and the
+  // v of the nearest row vertex by angle (zero-area texture coordinates).
+  size_t grid_quads = 0;
+  std::vector<std::pair<size_t, size_t>> caps;
+  int columns = 0, rows = 0;
+  long irregular_vertices = 0;              // valence != 4 at interior vertices
+  long slit_ends_exact = 0, slit_ends_snapped = 0;  // slit ends on a column through them / snapped
+};
+
+// Corner slit coordinates of quad f with v unwrapped to corner 0's period.
+std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& q, size_t f);
+
+}  // namespace slitmap

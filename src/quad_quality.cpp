@@ -1,0 +1,159 @@
+#include "slitmap/quad_quality.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace slitmap {
+
+namespace {
+Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  int k = 0;
+  for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
+  return p;
+}
+
+// Vector area of the surface patch a quad replaces: 1/2 * closed integral of x cross dx
+// along the patch boundary (Stokes: the integral of the unit normal over the patch), the
+// boundary being the four iso-line pieces between the quad's corners traced on the input
+// at kSteps points each, a hair inside the quad so slit rows resolve to the quad's side.
+// This is the patch's mean orientation, robust to the scan's triangle-normal noise.
+Eigen::Vector3d patchVectorArea(const QuadMesh& Q, size_t f, const TriMesh& M, const DomainLocator& loc) {
+  constexpr int kSteps = 4;
+  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
+  auto at = [&](double s, double t) {
+    const double e = 1e-6;
+    s = std::clamp(s, e, 1 - e);
+    t = std::clamp(t, e, 1 - e);
+    const Eigen::Vector2d p = (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+    const DomainHit h = loc.locate(p.x(), p.y());
+    return h.face < 0 ? Eigen::Vector3d::Zero().eval() : pointAt(M, h);
+  };
+  const double corner[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), first = at(0, 0), prev = first;
+  for (int k = 0; k < 4; ++k)
+    for (int i = 1; i <= kSteps; ++i) {
+      const double w = double(i) / kSteps;
+      const Eigen::Vector3d x = k == 3 && i == kSteps ? first
+                                                      : at((1 - w) * corner[k][0] + w * corner[k + 1][0],
+                                                           (1 - w) * corner[k][1] + w * corner[k + 1][1]);
+      a += prev.cross(x);
+      prev = x;
+    }
+  return 0.5 * a;
+}
+}  // namespace
+
+QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocator& loc) {
+  QuadQuality q;
+  q.quads = long(Q.quads.size());
+  const size_t n = Q.points.size();
+  // Topology: edges and their face counts; vertex valences and face counts.
+  std::map<std::pair<int, int>, int> edge_faces;
+  std::map<std::pair<int, int>, int> directed;
+  std::vector<int> faces_at(n, 0);
+  for (const auto& f : Q.quads)
+    for (int k = 0; k < 4; ++k) {
+      const int a = f[size_t(k)], b = f[size_t((k + 1) % 4)];
+      ++edge_faces[std::minmax(a, b)];
+      ++directed[{a, b}];
+      ++faces_at[size_t(a)];
+    }
+  std::vector<std::set<int>> nbr(n);
+  std::vector<char> boundary(n, 0);
+  for (const auto& [e, c] : edge_faces) {
+    nbr[size_t(e.first)].insert(e.second);
+    nbr[size_t(e.second)].insert(e.first);
+    if (c == 1) boundary[size_t(e.first)] = boundary[size_t(e.second)] = 1;
+    if (c > 2) ++q.nonmanifold;
+  }
+  for (const auto& [e, c] : directed)
+    if (c > 1) ++q.nonmanifold;  // inconsistently oriented or duplicated
+  for (size_t v = 0; v < n; ++v) {
+    if (faces_at[v] == 0) continue;
+    const bool irregular = boundary[v] ? faces_at[v] != 2 : nbr[v].size() != 4;
+    q.irregular_vertices += irregular ? 1 : 0;
+  }
+  // Geometry.
+  Eigen::Vector3d lo = Q.points.empty() ? Eigen::Vector3d::Zero() : Q.points[0], hi = lo;
+  for (const auto& p : Q.points) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  const double diag = (hi - lo).norm();
+  double angle_sum = 0, aspect_sum = 0, amin = 1e300, amax = 0, sq = 0;
+  q.angle_min = 360;
+  long corners = 0;
+  // Cap quads are checked against their cap's vector area taken along its boundary (the
+  // row around the pole), which does not depend on where the interior vertices went.
+  std::vector<Eigen::Vector3d> cap_area(Q.caps.size(), Eigen::Vector3d::Zero());
+  for (size_t c = 0; c < Q.caps.size(); ++c) {
+    std::set<std::pair<int, int>> directed_edges;
+    for (size_t fi = Q.caps[c].first; fi < Q.caps[c].second; ++fi)
+      for (int k = 0; k < 4; ++k) directed_edges.insert({Q.quads[fi][size_t(k)], Q.quads[fi][size_t((k + 1) % 4)]});
+    for (const auto& [a, b] : directed_edges)
+      if (!directed_edges.count({b, a})) cap_area[c] += 0.5 * Q.points[size_t(a)].cross(Q.points[size_t(b)]);
+  }
+  long measured = 0;
+  for (size_t fi = 0; fi < Q.quads.size(); ++fi) {
+    const auto& f = Q.quads[fi];
+    const Eigen::Vector3d P[4] = {Q.points[size_t(f[0])], Q.points[size_t(f[1])], Q.points[size_t(f[2])], Q.points[size_t(f[3])]};
+    double len[4];
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d e1 = P[(k + 1) % 4] - P[k], e0 = P[(k + 3) % 4] - P[k];
+      len[k] = e1.norm();
+      if (e1.norm() == 0 || e0.norm() == 0) continue;
+      const double ang = std::acos(std::clamp(e1.normalized().dot(e0.normalized()), -1.0, 1.0)) * 180 / M_PI;
+      q.angle_min = std::min(q.angle_min, ang);
+      q.angle_max = std::max(q.angle_max, ang);
+      angle_sum += ang;
+      ++corners;
+    }
+    const double s1 = len[0] + len[2], s2 = len[1] + len[3];
+    const double aspect = s1 > 0 && s2 > 0 ? std::max(s1 / s2, s2 / s1) : INFINITY;
+    aspect_sum += aspect;
+    q.aspect_max = std::max(q.aspect_max, aspect);
+    const Eigen::Vector3d n1 = (P[1] - P[0]).cross(P[3] - P[0]), n2 = (P[3] - P[2]).cross(P[1] - P[2]);
+    const double area = 0.5 * (n1.norm() + n2.norm());
+    if (area <= 1e-14 * diag * diag) ++q.degenerate;
+    amin = std::min(amin, area);
+    amax = std::max(amax, area);
+    if (fi >= Q.grid_quads) {
+      // A cap covers the punctured one-ring, which has no slit coordinates: no distance.
+      size_t c = 0;
+      while (c + 1 < Q.caps.size() && fi >= Q.caps[c].second) ++c;
+      if ((n1 + n2).dot(cap_area[c]) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+      continue;
+    }
+    // Distance samples: the centre and the four edge midpoints of the bilinear quad (the
+    // corners lie on the surface), each against the surface point at the same slit
+    // coordinates (a hair inside the quad, so slit rows resolve to its side), measured along
+    // that point's face normal: the tangential part of the offset is a shift along the
+    // surface, not away from it.
+    const std::array<Eigen::Vector2d, 4> t = quadCornerTau(Q, fi);
+    const double st[5][2] = {{0.5, 0.5}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}};
+    for (const auto& w : st) {
+      const double e = 1e-6, su = std::clamp(w[0], e, 1 - e), sv = std::clamp(w[1], e, 1 - e);
+      const Eigen::Vector3d x = (1 - w[0]) * (1 - w[1]) * P[0] + w[0] * (1 - w[1]) * P[1] + w[0] * w[1] * P[2] +
+                                (1 - w[0]) * w[1] * P[3];
+      const Eigen::Vector2d tw = (1 - su) * (1 - sv) * t[0] + su * (1 - sv) * t[1] + su * sv * t[2] + (1 - su) * sv * t[3];
+      const DomainHit h = loc.locate(tw.x(), tw.y());
+      if (h.face < 0) continue;
+      const auto fn = M.calc_face_normal(FaceHandle(h.face));
+      const double d = std::abs((x - pointAt(M, h)).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
+      sq += d * d;
+      ++measured;
+      q.hausdorff = std::max(q.hausdorff, d);
+    }
+    // Flipped: the quad faces against the surface patch it replaces (vector areas).
+    if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+  }
+  q.angle_mean = corners ? angle_sum / double(corners) : 0;
+  q.aspect_mean = Q.quads.empty() ? 0 : aspect_sum / double(Q.quads.size());
+  q.area_ratio = amin > 0 ? amax / amin : INFINITY;
+  q.rms_distance = measured == 0 || diag == 0 ? 0 : std::sqrt(sq / double(measured)) / diag;
+  q.hausdorff = diag > 0 ? q.hausdorff / diag : 0;
+  return q;
+}
+
+}  // namespace slitmap
