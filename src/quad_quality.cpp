@@ -1,5 +1,8 @@
 #include "slitmap/quad_quality.h"
 
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -52,29 +55,24 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
   q.quads = long(Q.quads.size());
   const size_t n = Q.points.size();
   // Topology: edges and their face counts; vertex valences and face counts.
-  std::map<std::pair<int, int>, int> edge_faces;
-  std::map<std::pair<int, int>, int> directed;
-  std::vector<int> faces_at(n, 0);
-  for (const auto& f : Q.quads)
-    for (int k = 0; k < 4; ++k) {
-      const int a = f[size_t(k)], b = f[size_t((k + 1) % 4)];
-      ++edge_faces[std::minmax(a, b)];
-      ++directed[{a, b}];
-      ++faces_at[size_t(a)];
-    }
-  std::vector<std::set<int>> nbr(n);
-  std::vector<char> boundary(n, 0);
-  for (const auto& [e, c] : edge_faces) {
-    nbr[size_t(e.first)].insert(e.second);
-    nbr[size_t(e.second)].insert(e.first);
-    if (c == 1) boundary[size_t(e.first)] = boundary[size_t(e.second)] = 1;
-    if (c > 2) ++q.nonmanifold;
+  // Topology through OpenMesh: the quads go into a PolyMesh, whose add_face refuses a face
+  // that would make an edge or vertex non-manifold or flip the orientation of a neighbour
+  // (each refusal counts as non-manifold); valences come from its connectivity.
+  OpenMesh::PolyMesh_ArrayKernelT<> P;
+  P.reserve(n, 2 * Q.quads.size() + 16, Q.quads.size());
+  for (const auto& x : Q.points) P.add_vertex(OpenMesh::Vec3f(float(x.x()), float(x.y()), float(x.z())));  // topology only
+  omerr().disable();
+  for (const auto& f : Q.quads) {
+    const std::vector<OpenMesh::VertexHandle> vh{OpenMesh::VertexHandle(f[0]), OpenMesh::VertexHandle(f[1]),
+                                                 OpenMesh::VertexHandle(f[2]), OpenMesh::VertexHandle(f[3])};
+    if (!P.add_face(vh).is_valid()) ++q.nonmanifold;
   }
-  for (const auto& [e, c] : directed)
-    if (c > 1) ++q.nonmanifold;  // inconsistently oriented or duplicated
-  for (size_t v = 0; v < n; ++v) {
-    if (faces_at[v] == 0) continue;
-    const bool irregular = boundary[v] ? faces_at[v] != 2 : nbr[v].size() != 4;
+  omerr().enable();
+  for (auto v : P.vertices()) {
+    long faces = 0;
+    for (auto fh : P.vf_range(v)) { (void)fh; ++faces; }
+    if (faces == 0) continue;
+    const bool irregular = P.is_boundary(v) ? faces != 2 : P.valence(v) != 4;
     q.irregular_vertices += irregular ? 1 : 0;
   }
   // Geometry.

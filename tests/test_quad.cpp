@@ -181,6 +181,30 @@ TEST(Quad, SlitsAtAlmostTheSameLevelShareOneSnappedRow) {
   EXPECT_GT(min_gap, 0.5 * dv);
 }
 
+TEST(Quad, NonManifoldQuadMeshesAreCounted) {
+  // The quality check must catch what the remesh must never produce: three quads on one
+  // edge, and a quad whose orientation disagrees with its neighbour's (OpenMesh refuses both).
+  auto m = mapMesh(makePlanarThreeHoles(0.08));
+  DomainLocator loc(m.mesh, m.map);
+  QuadMesh q;
+  for (int i = 0; i < 8; ++i) {
+    q.points.emplace_back(i % 4, i / 4, 0);
+    q.tau.emplace_back(-0.1 * (i / 4), 0.1 * (i % 4));
+  }
+  q.points.emplace_back(1.5, 0.5, 1);
+  q.tau.emplace_back(-0.05, 0.15);
+  q.quads = {{0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}};
+  q.grid_quads = q.quads.size();
+  EXPECT_EQ(measureQuads(q, m.mesh, loc).nonmanifold, 0);
+  QuadMesh three = q;
+  three.quads.push_back({1, 8, 6, 5});  // a third quad on edge 1-5... and 5-6
+  three.grid_quads = three.quads.size();
+  EXPECT_GT(measureQuads(three, m.mesh, loc).nonmanifold, 0);
+  QuadMesh flipped = q;
+  flipped.quads[1] = {5, 6, 2, 1};  // reversed against both neighbours
+  EXPECT_GT(measureQuads(flipped, m.mesh, loc).nonmanifold, 0);
+}
+
 TEST(Quad, BadDensitiesAreRefused) {
   auto m = mapMesh(makePlanarThreeHoles(0.08));
   DomainLocator loc(m.mesh, m.map);
