@@ -17,6 +17,7 @@
 
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
+#include "slitmap/mesh_clean.h"
 #include "slitmap/sparse_solver.h"
 
 using namespace OpenSubdiv;
@@ -344,14 +345,30 @@ Tessellation limitTessellation(const QuadMesh& Q, const std::vector<Eigen::Vecto
 void writeLimitObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, int level,
                    double log_rho) {
   const Tessellation T = limitTessellation(Q, P, level);
+  // Patches evaluate their shared edges separately (float stencil weights: equal to ~1e-7
+  // of the coordinates): merge points within 1e-6 of the diagonal so the OBJ is one
+  // connected surface; texture coordinates stay per patch point (the seam keeps U = 0 and 1).
+  Eigen::Vector3d lo = T.points.empty() ? Eigen::Vector3d::Zero() : T.points[0], hi = lo;
+  for (const auto& x : T.points) { lo = lo.cwiseMin(x); hi = hi.cwiseMax(x); }
+  const std::vector<int> rep = weldVertices(T.points, 1e-6 * (hi - lo).norm());
+  std::vector<int> vid(T.points.size(), -1);
+  std::vector<size_t> unique;
+  for (size_t i = 0; i < T.points.size(); ++i) {
+    if (vid[size_t(rep[i])] < 0) {
+      vid[size_t(rep[i])] = int(unique.size());
+      unique.push_back(size_t(rep[i]));
+    }
+    vid[i] = vid[size_t(rep[i])];
+  }
   writeAtomically(path, [&](const std::string& tmp) {
     FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
     std::fprintf(f, "# slitmap %s limit surface, level %d, (U, V) = slit coordinates\n", SLITMAP_VERSION, level);
-    for (const auto& x : T.points) std::fprintf(f, "v %.17g %.17g %.17g\n", x.x(), x.y(), x.z());
+    for (size_t i : unique) std::fprintf(f, "v %.17g %.17g %.17g\n", T.points[i].x(), T.points[i].y(), T.points[i].z());
     for (const auto& t : T.tau) std::fprintf(f, "vt %.17g %.17g\n", t.y() / (2 * M_PI), t.x() / log_rho);
     for (const auto& t : T.triangles)
-      std::fprintf(f, "f %d/%d %d/%d %d/%d\n", t[0] + 1, t[0] + 1, t[1] + 1, t[1] + 1, t[2] + 1, t[2] + 1);
+      std::fprintf(f, "f %d/%d %d/%d %d/%d\n", vid[size_t(t[0])] + 1, t[0] + 1, vid[size_t(t[1])] + 1, t[1] + 1,
+                   vid[size_t(t[2])] + 1, t[2] + 1);
     const bool bad = std::ferror(f) != 0;
     std::fclose(f);
     if (bad) throw InputError(fileMessage(path, "write failed"));

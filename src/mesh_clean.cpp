@@ -28,7 +28,8 @@ struct UnionFind {
   }
 };
 
-// Representative index for every vertex after welding.
+}  // namespace
+
 std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& P, double eps) {
   const int n = int(P.size());
   std::vector<int> rep(n);
@@ -80,7 +81,6 @@ std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& P, double eps)
   return rep;
 }
 
-}  // namespace
 
 double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return 0;

@@ -5,6 +5,7 @@
 #include "map_fixture.h"
 #include "slitmap/domain_locator.h"
 #include "slitmap/error.h"
+#include "slitmap/mesh_io.h"
 #include "slitmap/pipeline.h"
 #include "slitmap/quad_io.h"
 #include "slitmap/quad_quality.h"
@@ -347,6 +348,12 @@ TEST(Cage, ClosedSurfaceGivesAClosedLimitSurface) {
   for (const auto& [e, n] : edges) open += n == 1 ? 1 : 0;
   EXPECT_EQ(open, 0);
   for (const auto& p : T.points) EXPECT_NEAR(p.norm(), 1.0, 0.01);
+  // The written limit OBJ is that closed surface as one mesh (no welding needed to read it).
+  auto dir = tempDir("closed_limit");
+  writeLimitObj((dir / "limit.obj").string(), c.quads, c.points, 2, m.map.log_rho);
+  const CleanMesh read = cleanMesh(readMesh((dir / "limit.obj").string()));
+  EXPECT_EQ(boundaryLoops(read.mesh).size(), 0u);
+  EXPECT_EQ(eulerCharacteristic(read.mesh), 2);
 }
 
 TEST(Cage, WrittenCageReproducesTheReportedDeviation) {

@@ -58,6 +58,10 @@ void cleanMesh(const SourceMesh& source, const CleanOptions& options, CleanMesh&
 CleanMesh cleanMesh(const SourceMesh& source, const CleanOptions& options = {});
 
 // Length of the bounding-box diagonal of a point set.
+// Representative index for every point after welding: bit-identical positions (eps <= 0)
+// or, transitively, points within eps (hash grid of cell eps).
+std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& points, double eps);
+
 double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace slitmap
