@@ -58,26 +58,31 @@ struct Samples {
   std::vector<int> face;             // per sample
 };
 
-// Which faces get samples: every face (tessellation), or the grid only (fitting and
-// deviation: pole caps have no slit coordinates, hence no target).
-enum class SampleFaces { All, Grid };
+// Samples for fitting and deviation (Targets: only where the surface point with the
+// same slit coordinates exists, i.e. not inside a cap's removed one-ring) or for
+// tessellation (All: every grid point, slit coordinates as far as they exist).
+enum class SampleFaces { All, Targets };
 
 Samples gridSamples(const QuadMesh& Q, int n, bool include_corners, SampleFaces which) {
   Samples S;
   S.s.resize(Q.quads.size());
   S.t.resize(Q.quads.size());
   for (size_t f = 0; f < Q.quads.size(); ++f) {
-    if (f >= Q.grid_quads && which == SampleFaces::Grid) continue;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
         const float s = include_corners ? float(i) / float(n - 1) : (float(i) + 0.5f) / float(n);
         const float t = include_corners ? float(j) / float(n - 1) : (float(j) + 0.5f) / float(n);
-        S.s[f].push_back(s);
-        S.t[f].push_back(t);
         // The target is looked up a hair inside the face: on a slit row both sides of the
         // hole share (u, v), and only the face knows which side it is on.
         const double e = 1e-6;
-        S.tau.push_back(faceTau(Q, int(f), std::clamp(double(s), e, 1 - e), std::clamp(double(t), e, 1 - e)));
+        Eigen::Vector2d tau;
+        if (!quadPointTau(Q, f, std::clamp(double(s), e, 1 - e), std::clamp(double(t), e, 1 - e), tau)) {
+          if (which == SampleFaces::Targets) continue;
+          tau = faceTau(Q, int(f), s, t);
+        }
+        S.s[f].push_back(s);
+        S.t[f].push_back(t);
+        S.tau.push_back(tau);
         S.face.push_back(int(f));
       }
   }
@@ -151,7 +156,7 @@ struct Point3 {
 CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
                              const DomainLocator& loc) {
   auto refiner = makeRefiner(Q);
-  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
+  Samples S = gridSamples(Q, 5, false, SampleFaces::Targets);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   const auto& sizes = table->GetSizes();
   const auto& offsets = table->GetOffsets();
@@ -190,7 +195,7 @@ CageDeviation limitDeviationByPatches(const QuadMesh& Q, const std::vector<Eigen
     lp->UpdateValues(V.data(), V.data() + total);
   }
   Far::PatchMap map(*patches);
-  Samples S = gridSamples(Q, 5, false, SampleFaces::Grid);
+  Samples S = gridSamples(Q, 5, false, SampleFaces::Targets);
   std::vector<Eigen::Vector3d> X;
   X.reserve(S.tau.size());
   double wP[20], wDs[20], wDt[20];
@@ -219,7 +224,7 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   auto refiner = makeRefiner(Q);
   // Samples: a grid per face including its corners (so every cage vertex's limit point is
   // a row) plus interior points.
-  Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true, SampleFaces::Grid);
+  Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true, SampleFaces::Targets);
   std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
   const int rows = table->GetNumStencils(), cols = int(Q.points.size());
   C.samples = rows;
@@ -234,10 +239,10 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   {
     std::vector<double> area(Q.quads.size(), 0);
     double mean = 0;
-    for (size_t f = 0; f < Q.grid_quads; ++f) {
+    for (size_t f = 0; f < Q.quads.size(); ++f) {
       const auto& q = Q.quads[f];
       area[f] = 0.5 * (Q.points[size_t(q[2])] - Q.points[size_t(q[0])]).cross(Q.points[size_t(q[3])] - Q.points[size_t(q[1])]).norm();
-      mean += area[f] / double(std::max<size_t>(1, Q.grid_quads));
+      mean += area[f] / double(std::max<size_t>(1, Q.quads.size()));
     }
     for (int k = 0; k < rows; ++k) row_w[size_t(k)] = mean > 0 ? std::sqrt(std::max(area[size_t(S.face[size_t(k)])] / mean, 1e-6)) : 1.0;
   }
@@ -252,16 +257,15 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   Eigen::SparseMatrix<double> N = (W.transpose() * W).pruned();
   double trace = 0;
   for (int i = 0; i < cols; ++i) trace += N.coeff(i, i);
-  // Vertices of pole caps only (the punctured one-ring: no slit coordinates, so no data
-  // rows) keep their positions on the input: rows P_i = x_i at the mean data weight. Every
-  // other vertex gets a 1e-10 ridge toward its quad-mesh position, which only matters where
-  // the data leave a direction free.
-  std::vector<char> grid_vertex(size_t(cols), 0);
-  for (size_t f = 0; f < Q.grid_quads; ++f)
-    for (int v : Q.quads[f]) grid_vertex[size_t(v)] = 1;
+  // Cap vertices inside the removed one-ring (no slit coordinates, so no data there) keep
+  // their positions on the input: rows P_i = x_i at the mean data weight. Every other vertex
+  // gets a 1e-10 ridge toward its quad-mesh position, which only matters where the data
+  // leave a direction free.
   std::vector<double> pin(size_t(cols), 1e-10 * trace / cols);
-  for (int i = 0; i < cols; ++i)
-    if (!grid_vertex[size_t(i)]) pin[size_t(i)] = trace / cols;
+  for (const auto& cap : Q.caps)
+    for (size_t f = cap.begin; f < cap.end; ++f)
+      for (int v : Q.quads[f])
+        if (Q.tau[size_t(v)].x() == cap.u_pole) pin[size_t(v)] = trace / cols;
   Eigen::SparseMatrix<double> reg(cols, cols);
   std::vector<Eigen::Triplet<double>> diag;
   for (int i = 0; i < cols; ++i) diag.emplace_back(i, i, pin[size_t(i)]);

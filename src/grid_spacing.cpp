@@ -9,41 +9,47 @@ namespace {
 constexpr double kTwoPi = 2 * M_PI;
 }
 
-GridSpacing::GridSpacing(const TriMesh& M, const SlitMap& S, double g, Axis axis)
-    : lo_(axis == U ? S.log_rho : 0.0), hi_(axis == U ? 0.0 : kTwoPi), periodic_(axis == V), g_(g) {
-  if (g_ <= 0) return;
-  const int bins = 1024;
-  std::vector<double> area3(bins, 0), area2(bins, 0);
+std::vector<double> conformalFactorProfile(const TriMesh& M, const SlitMap& S, GridSpacing::Axis axis, int bins) {
+  const bool periodic = axis == GridSpacing::V;
+  const double lo = axis == GridSpacing::U ? S.log_rho : 0.0, hi = axis == GridSpacing::U ? 0.0 : kTwoPi;
+  std::vector<double> area3(size_t(bins), 0), area2(size_t(bins), 0);
   for (auto f : M.faces()) {
     Eigen::Vector2d t[3];
     int k = 0;
     for (auto h : M.fh_range(f)) t[k++] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
     const Eigen::Vector2d e1 = t[1] - t[0], e2 = t[2] - t[0];
-    double x = (axis == U ? t[0].x() + t[1].x() + t[2].x() : t[0].y() + t[1].y() + t[2].y()) / 3;
-    if (periodic_) x -= kTwoPi * std::floor(x / kTwoPi);
-    const int b = std::clamp(int((x - lo_) / (hi_ - lo_) * bins), 0, bins - 1);
+    double x = (axis == GridSpacing::U ? t[0].x() + t[1].x() + t[2].x() : t[0].y() + t[1].y() + t[2].y()) / 3;
+    if (periodic) x -= kTwoPi * std::floor(x / kTwoPi);
+    const int b = std::clamp(int((x - lo) / (hi - lo) * bins), 0, bins - 1);
     area2[size_t(b)] += 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x());
     area3[size_t(b)] += M.calc_face_area(f);
   }
-  // lambda per bin (empty bins take their neighbours' values), smoothed over +-4 bins so
-  // the spacing changes gradually.
-  std::vector<double> lam(bins, 0);
+  // lambda per bin (empty bins take their neighbours' values), smoothed over +-4 bins.
+  std::vector<double> lam(size_t(bins), 0);
   for (int b = 0; b < bins; ++b) lam[size_t(b)] = area2[size_t(b)] > 0 ? std::sqrt(area3[size_t(b)] / area2[size_t(b)]) : 0;
   for (int b = 1; b < bins; ++b) if (lam[size_t(b)] == 0) lam[size_t(b)] = lam[size_t(b - 1)];
   for (int b = bins - 2; b >= 0; --b) if (lam[size_t(b)] == 0) lam[size_t(b)] = lam[size_t(b + 1)];
-  std::vector<double> smooth(bins, 0);
+  std::vector<double> smooth(size_t(bins), 0);
   for (int b = 0; b < bins; ++b) {
     double sum = 0;
     int c = 0;
     for (int d = -4; d <= 4; ++d) {
       int bb = b + d;
-      if (periodic_) bb = (bb + bins) % bins;
+      if (periodic) bb = (bb + bins) % bins;
       if (bb < 0 || bb >= bins) continue;
       sum += lam[size_t(bb)];
       ++c;
     }
     smooth[size_t(b)] = sum / c;
   }
+  return smooth;
+}
+
+GridSpacing::GridSpacing(const TriMesh& M, const SlitMap& S, double g, Axis axis)
+    : lo_(axis == U ? S.log_rho : 0.0), hi_(axis == U ? 0.0 : kTwoPi), periodic_(axis == V), g_(g) {
+  if (g_ <= 0) return;
+  const int bins = 1024;
+  const std::vector<double> smooth = conformalFactorProfile(M, S, axis, bins);
   const double lmax = *std::max_element(smooth.begin(), smooth.end());
   if (!(lmax > 0)) { g_ = 0; return; }
   phi_.assign(size_t(bins) + 1, 0);

@@ -9,66 +9,27 @@
 
 namespace slitmap {
 
-namespace {
-constexpr double kTwoPi = 2 * M_PI;
-}
-
 int poleCapRings(int m) { return std::max(1, int(std::lround(m / 20.0))); }
 
 long poleCapQuads(int m) { return long(m / 4) * (m / 4) + long(poleCapRings(m)) * m; }
 
-void addPoleCap(QuadMesh& Q, const Pole& pole, const std::vector<int>& row, double row_u) {
+std::pair<size_t, size_t> addPoleCap(QuadMesh& Q, const std::vector<int>& row, const std::vector<double>& angle,
+                                     const CapSurface& surface) {
   if (row.size() < 4 || row.size() % 4 != 0) throw InternalError("pole cap: the row needs a multiple of 4 vertices");
-  if (pole.link.size() < 3) throw InternalError("pole cap: the puncture has no link");
+  if (angle.size() != row.size()) throw InternalError("pole cap: one angle per row vertex");
   const int m = int(row.size()), k = m / 4, na = poleCapRings(m);
-  const size_t L = pole.link.size();
   auto rowVertex = [&](int w) { return row[size_t(((w % m) + m) % m)]; };
-  // Unfolded fan: link vertex i at angle phi[i] (3D angles at the pole, scaled to 2 pi).
-  std::vector<double> phi(L + 1, 0);
-  for (size_t i = 0; i < L; ++i) {
-    const Eigen::Vector3d a = pole.link[i] - pole.position, b = pole.link[(i + 1) % L] - pole.position;
-    phi[i + 1] = phi[i] + std::atan2(a.cross(b).norm(), a.dot(b));
-  }
-  for (auto& x : phi) x *= kTwoPi / std::max(phi[L], 1e-300);
-  auto fanPoint = [&](double rho, double theta) {
-    theta -= kTwoPi * std::floor(theta / kTwoPi);
-    size_t i = size_t(std::upper_bound(phi.begin(), phi.end(), theta) - phi.begin());
-    i = std::clamp<size_t>(i, 1, L) - 1;
-    const double t = (theta - phi[i]) / std::max(phi[i + 1] - phi[i], 1e-300);
-    const Eigen::Vector3d e = (1 - t) * pole.link[i] + t * pole.link[(i + 1) % L];
-    return Eigen::Vector3d(pole.position + rho * (e - pole.position));
-  };
-  // Angle of each row vertex: its place along the nearest link edge.
-  std::vector<double> theta(static_cast<size_t>(m), 0.0);
-  for (int w = 0; w < m; ++w) {
-    const Eigen::Vector3d x = Q.points[size_t(rowVertex(w))];
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < L; ++i) {
-      const Eigen::Vector3d a = pole.link[i], e = pole.link[(i + 1) % L] - a;
-      const double t = std::clamp((x - a).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
-      const double d = (a + t * e - x).squaredNorm();
-      if (d < best) { best = d; theta[size_t(w)] = phi[i] + t * (phi[i + 1] - phi[i]); }
-    }
-  }
-  // Walk direction in the disk: psi = sign * theta increases along the walk.
-  double turn = 0;
-  for (int w = 0; w < m; ++w) {
-    double d = theta[size_t((w + 1) % m)] - theta[size_t(w)];
-    d -= kTwoPi * std::round(d / kTwoPi);
-    turn += d;
-  }
-  const double sign = turn < 0 ? -1.0 : 1.0;
-  auto toSurface = [&](const Eigen::Vector2d& xy) {
-    return fanPoint(std::min(1.0, xy.norm()), sign * std::atan2(xy.y(), xy.x()));
-  };
-  auto addCapVertex = [&](const Eigen::Vector2d& xy, int w_near) {
-    Q.points.push_back(toSurface(xy));
-    Q.tau.emplace_back(row_u, Q.tau[size_t(rowVertex(w_near))].y());
+  auto addCapVertex = [&](const Eigen::Vector2d& xy, int) {
+    Eigen::Vector3d p;
+    Eigen::Vector2d t;
+    surface(xy, p, t);
+    Q.points.push_back(p);
+    Q.tau.push_back(t);
     return int(Q.points.size()) - 1;
   };
   std::vector<Eigen::Vector2d> ring2d(static_cast<size_t>(m)), square(static_cast<size_t>(m));
-  for (int w = 0; w < m; ++w) ring2d[size_t(w)] = Eigen::Vector2d(std::cos(sign * theta[size_t(w)]), std::sin(sign * theta[size_t(w)]));
-  // The inner quadrilateral: corners at 0.8 of the link radius in the directions of walk
+  for (int w = 0; w < m; ++w) ring2d[size_t(w)] = Eigen::Vector2d(std::cos(angle[size_t(w)]), std::sin(angle[size_t(w)]));
+  // The inner quadrilateral: corners at 0.8 of the disk radius in the directions of walk
   // steps 0, k, 2k, 3k; each side point where the ray toward its row vertex meets the
   // side, so the rings between stay radial however unevenly the row is spaced.
   const double sc = 0.8;
@@ -125,7 +86,7 @@ void addPoleCap(QuadMesh& Q, const Pole& pole, const std::vector<int>& row, doub
     }
   for (int a = 0; a < k; ++a)
     for (int b = 0; b < k; ++b) Q.quads.push_back({at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)});
-  Q.caps.emplace_back(begin, Q.quads.size());
+  return {begin, Q.quads.size()};
 }
 
 }  // namespace slitmap

@@ -82,16 +82,6 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
   double angle_sum = 0, aspect_sum = 0, amin = 1e300, amax = 0, sq = 0;
   q.angle_min = 360;
   long corners = 0;
-  // Cap quads are checked against their cap's vector area taken along its boundary (the
-  // row around the pole), which does not depend on where the interior vertices went.
-  std::vector<Eigen::Vector3d> cap_area(Q.caps.size(), Eigen::Vector3d::Zero());
-  for (size_t c = 0; c < Q.caps.size(); ++c) {
-    std::set<std::pair<int, int>> directed_edges;
-    for (size_t fi = Q.caps[c].first; fi < Q.caps[c].second; ++fi)
-      for (int k = 0; k < 4; ++k) directed_edges.insert({Q.quads[fi][size_t(k)], Q.quads[fi][size_t((k + 1) % 4)]});
-    for (const auto& [a, b] : directed_edges)
-      if (!directed_edges.count({b, a})) cap_area[c] += 0.5 * Q.points[size_t(a)].cross(Q.points[size_t(b)]);
-  }
   long measured = 0;
   for (size_t fi = 0; fi < Q.quads.size(); ++fi) {
     const auto& f = Q.quads[fi];
@@ -116,25 +106,18 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
     if (area <= 1e-14 * diag * diag) ++q.degenerate;
     amin = std::min(amin, area);
     amax = std::max(amax, area);
-    if (fi >= Q.grid_quads) {
-      // A cap covers the punctured one-ring, which has no slit coordinates: no distance.
-      size_t c = 0;
-      while (c + 1 < Q.caps.size() && fi >= Q.caps[c].second) ++c;
-      if ((n1 + n2).dot(cap_area[c]) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
-      continue;
-    }
     // Distance samples: the centre and the four edge midpoints of the bilinear quad (the
     // corners lie on the surface), each against the surface point at the same slit
-    // coordinates (a hair inside the quad, so slit rows resolve to its side), measured along
-    // that point's face normal: the tangential part of the offset is a shift along the
-    // surface, not away from it.
-    const std::array<Eigen::Vector2d, 4> t = quadCornerTau(Q, fi);
+    // coordinates (quadPointTau: a hair inside the quad, so slit rows resolve to its side;
+    // on caps through the cap's disk coordinate), measured along that point's face normal:
+    // the tangential part of the offset is a shift along the surface, not away from it.
     const double st[5][2] = {{0.5, 0.5}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}};
     for (const auto& w : st) {
-      const double e = 1e-6, su = std::clamp(w[0], e, 1 - e), sv = std::clamp(w[1], e, 1 - e);
+      const double e = 1e-6;
+      Eigen::Vector2d tw;
+      if (!quadPointTau(Q, fi, std::clamp(w[0], e, 1 - e), std::clamp(w[1], e, 1 - e), tw)) continue;
       const Eigen::Vector3d x = (1 - w[0]) * (1 - w[1]) * P[0] + w[0] * (1 - w[1]) * P[1] + w[0] * w[1] * P[2] +
                                 (1 - w[0]) * w[1] * P[3];
-      const Eigen::Vector2d tw = (1 - su) * (1 - sv) * t[0] + su * (1 - sv) * t[1] + su * sv * t[2] + (1 - su) * sv * t[3];
       const DomainHit h = loc.locate(tw.x(), tw.y());
       if (h.face < 0) continue;
       const auto fn = M.calc_face_normal(FaceHandle(h.face));
@@ -142,6 +125,20 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       sq += d * d;
       ++measured;
       q.hausdorff = std::max(q.hausdorff, d);
+    }
+    if (fi >= Q.grid_quads) {
+      // Cap quads are not rectangles in the slit domain: checked against the input's face
+      // normals at their four corners (area-weighted sum).
+      Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d t = Q.tau[size_t(f[size_t(k)])];
+        const DomainHit h = loc.locate(t.x(), t.y());
+        if (h.face < 0) continue;
+        const auto fn = M.calc_face_normal(FaceHandle(h.face));
+        ref += M.calc_face_area(FaceHandle(h.face)) * Eigen::Vector3d(fn[0], fn[1], fn[2]);
+      }
+      if ((n1 + n2).dot(ref) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+      continue;
     }
     // Flipped: the quad faces against the surface patch it replaces (vector areas).
     if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "slitmap/error.h"
 #include "slitmap/grid_spacing.h"
@@ -38,15 +39,6 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   if (!(opt.grading >= 0 && opt.grading <= 4)) throw InputError("quad: --grade must be between 0 and 4");
   const GridSpacing rows_g(M, S, opt.grading, GridSpacing::U), cols_g(M, S, opt.grading, GridSpacing::V);
   const double H = -S.log_rho;
-  // Domain area at even spacing in the two measures (the rectangle when g = 0).
-  const double P = cols_g.measure(kTwoPi), A = P * (rows_g.measure(0.0) - rows_g.measure(S.log_rho));
-  double side;                                   // quad side in the measures
-  if (opt.edge_length > 0) {
-    const double lambda = std::sqrt(surfaceArea(M) / A);  // mean conformal factor
-    side = opt.edge_length / lambda;
-  } else {
-    side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));
-  }
   // Poles on gamma_0 (row 0) and gamma_1 (the last row); a cap needs m divisible by 4.
   const Pole* pole_top = nullptr;
   const Pole* pole_bottom = nullptr;
@@ -54,6 +46,45 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     if (pole.loop < 0 || size_t(pole.loop) >= S.role.size()) continue;
     if (S.role[size_t(pole.loop)] == LoopRole::Outer) pole_top = &pole;
     if (S.role[size_t(pole.loop)] == LoopRole::Inner) pole_bottom = &pole;
+  }
+  // The rows next to a puncture are log-polar rings that shrink towards it; a cap replaces
+  // them from the first level (coming from the puncture) where the conformal factor reaches
+  // a quarter of its maximum, but at most halfway to the nearest slit level.
+  double u_top = 0.0, u_bottom = S.log_rho;
+  if (pole_top || pole_bottom) {
+    const int bins = 512;
+    const std::vector<double> lam = conformalFactorProfile(M, S, GridSpacing::U, bins);
+    const double lmax = *std::max_element(lam.begin(), lam.end());
+    double slit_hi = S.log_rho, slit_lo = 0.0;
+    for (size_t k = 0; k < S.role.size(); ++k)
+      if (S.role[k] == LoopRole::Slit) {
+        slit_hi = std::max(slit_hi, S.level[k]);
+        slit_lo = std::min(slit_lo, S.level[k]);
+      }
+    auto binU = [&](int b) { return S.log_rho + (b + 0.5) * H / bins; };
+    if (pole_top) {
+      int b = bins - 1;
+      while (b > 0 && lam[size_t(b)] < 0.25 * lmax) --b;
+      u_top = std::max(std::min(0.0, binU(b)), 0.5 * slit_hi);
+    }
+    if (pole_bottom) {
+      int b = 0;
+      while (b + 1 < bins && lam[size_t(b)] < 0.25 * lmax) ++b;
+      u_bottom = std::min(std::max(S.log_rho, binU(b)), 0.5 * (S.log_rho + slit_lo));
+    }
+    if (u_top - u_bottom < 0.2 * H) {  // no room: caps on the punctures' own rows
+      u_top = 0.0;
+      u_bottom = S.log_rho;
+    }
+  }
+  // Domain area at even spacing in the two measures (the rectangle when g = 0).
+  const double P = cols_g.measure(kTwoPi), A = P * (rows_g.measure(u_top) - rows_g.measure(u_bottom));
+  double side;                                   // quad side in the measures
+  if (opt.edge_length > 0) {
+    const double lambda = std::sqrt(surfaceArea(M) / A);  // mean conformal factor
+    side = opt.edge_length / lambda;
+  } else {
+    side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));
   }
   int m = std::max(4, int(std::lround(P / side)));
   const int n_caps = (pole_top ? 1 : 0) + (pole_bottom ? 1 : 0);
@@ -144,7 +175,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   // a face scan): the row is then *snapped* — each slit's vertices keep their own level, so
   // the holes are exact, and the grid gets no sliver band between the two levels.
   struct Level { double u; std::vector<int> slits; };
-  std::vector<Level> levels{{0.0, {}}};
+  std::vector<Level> levels{{u_top, {}}};
   std::vector<int> slit_ids;
   for (size_t k = 0; k < S.role.size(); ++k)
     if (S.role[k] == LoopRole::Slit) slit_ids.push_back(int(k));
@@ -160,7 +191,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     if (merge) last.slits.push_back(k);
     else levels.push_back({S.level[size_t(k)], {k}});
   }
-  levels.push_back({S.log_rho, {}});
+  levels.push_back({u_bottom, {}});
   // Rows: each band split into an integer number of near-square rows.
   QuadMesh Q;
   Q.columns = m;
@@ -177,7 +208,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
       row_level.push_back(i == 0 ? int(b) : -1);
     }
   }
-  row_u.push_back(S.log_rho);
+  row_u.push_back(u_bottom);
   row_level.push_back(int(levels.size()) - 1);
   const int R = int(row_u.size());
   Q.rows = R;
@@ -229,11 +260,42 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     }
   Q.grid_quads = Q.quads.size();
   // Pole caps (pole_cap.h). The grid quads run along row 0 with increasing j and along the
-  // last row with decreasing j; a cap runs along its row the other way.
+  // last row with decreasing j; a cap runs along its row the other way. The cap's disk is
+  // w = exp(-(u - u_row) + i (-v)) at the top, exp((u - u_row) + i v) at the bottom.
   auto cap = [&](const Pole& pole, int r, bool top) {
+    const double u_row = row_u[size_t(r)], u_pole = top ? 0.0 : S.log_rho;
+    const double eps = std::exp(-std::abs(u_pole - u_row));  // the removed one-ring's radius
     std::vector<int> ring(static_cast<size_t>(m));
-    for (int w = 0; w < m; ++w) ring[size_t(w)] = id[size_t(r) * size_t(m) + size_t(((top ? m - w : w) % m + m) % m)][0];
-    addPoleCap(Q, pole, ring, row_u[size_t(r)]);
+    std::vector<double> angle(static_cast<size_t>(m));
+    for (int w = 0; w < m; ++w) {
+      const size_t j = size_t(((top ? m - w : w) % m + m) % m);
+      ring[size_t(w)] = id[size_t(r) * size_t(m) + j][0];
+      angle[size_t(w)] = top ? (w == 0 ? 0.0 : kTwoPi - col_v[j]) : col_v[j];
+    }
+    QuadMesh::Cap info;
+    info.u_row = u_row;
+    info.u_pole = u_pole;
+    info.top = top;
+    std::tie(info.begin, info.end) = addPoleCap(Q, ring, angle, [&](const Eigen::Vector2d& xy, Eigen::Vector3d& p, Eigen::Vector2d& tau) {
+      const double rho = std::min(1.0, xy.norm());
+      double v = rho > 0 ? std::atan2(xy.y(), xy.x()) : 0.0;
+      if (top) v = -v;
+      v -= kTwoPi * std::floor(v / kTwoPi);
+      if (rho > eps) {
+        const double u = top ? u_row - std::log(rho) : u_row + std::log(rho);
+        const DomainHit h = loc.locate(u, v);
+        if (h.face < 0) throw InternalError("quad: a cap point has no surface point");
+        p = pointAt(M, h);
+        tau = Eigen::Vector2d(u, v);
+      } else {
+        // Inside the removed one-ring: on the segment from the pole to the link point at v.
+        const DomainHit h = loc.locate(top ? u_pole - delta : u_pole + delta, v);
+        if (h.face < 0) throw InternalError("quad: a cap point has no surface point");
+        p = pole.position + (rho / eps) * (pointAt(M, h) - pole.position);
+        tau = Eigen::Vector2d(u_pole, v);
+      }
+    });
+    Q.caps.push_back(info);
   };
   if (pole_top) cap(*pole_top, 0, true);
   if (pole_bottom) cap(*pole_bottom, R - 1, false);

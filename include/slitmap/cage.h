@@ -9,10 +9,11 @@
 // points P, with w the rows of Far::LimitStencilTable at the cage vertices and at extra
 // samples per grid face, x_k the input points at the same (u, v) and a_k the sample's face
 // area over the mean (so the fit minimizes the area-weighted error the deviation reports).
-// Pole-cap vertices (the punctured one-ring has no slit coordinates) are pinned to their
-// positions on the input with weight trace(W^T W)/n, every other vertex gets a 1e-10 ridge
-// toward its quad position: (W^T A W + D) P = W^T A X + D P0, solved with the project's sparse
-// Cholesky, residual checked.
+// Pole-cap faces are fitted too (their samples' slit coordinates through the cap's disk,
+// quadPointTau); cap vertices inside the removed one-ring (no slit coordinates) are pinned
+// to their positions on the input with weight trace(W^T W)/n, every other vertex gets a
+// 1e-10 ridge toward its quad position: (W^T A W + D) P = W^T A X + D P0, solved with the
+// project's sparse Cholesky, residual checked.
 #pragma once
 
 #include <Eigen/Core>
@@ -62,7 +63,8 @@ Cage buildCageChoosingGrading(const TriMesh& mesh, const SlitMap& map, const Dom
                               const std::vector<double>& gradings, const CageOptions& options);
 
 // Limit-surface deviation of control points P over the cage topology (OpenSubdiv limit
-// stencils at a 5x5 grid per face) against the input at the same slit coordinates.
+// stencils at a 5x5 grid per face, caps included outside their removed one-ring) against
+// the input at the same slit coordinates.
 CageDeviation limitDeviation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, const TriMesh& mesh,
                              const DomainLocator& locator);
 

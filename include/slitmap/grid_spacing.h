@@ -38,4 +38,8 @@ class GridSpacing {
   std::vector<double> phi_;
 };
 
+// The RMS conformal factor (sqrt of surface area over domain area) in `bins` equal bands
+// of u over [log rho, 0] (bin 0 at log rho) or of v over [0, 2 pi), smoothed over +-4 bins.
+std::vector<double> conformalFactorProfile(const TriMesh& mesh, const SlitMap& map, GridSpacing::Axis axis, int bins);
+
 }  // namespace slitmap

@@ -17,7 +17,12 @@ struct QuadMesh {
   // each. Cap vertices have no slit coordinates of their own: tau is their row's u and the
   // v of the nearest row vertex by angle (zero-area texture coordinates).
   size_t grid_quads = 0;
-  std::vector<std::pair<size_t, size_t>> caps;
+  struct Cap {
+    size_t begin = 0, end = 0;  // its quads
+    double u_row = 0, u_pole = 0;  // the row it closes and the puncture's level
+    bool top = false;              // at gamma_0 (disk w = exp(u_row - u - i v)), else gamma_1 (exp(u - u_row + i v))
+  };
+  std::vector<Cap> caps;
   int columns = 0, rows = 0;
   long irregular_vertices = 0;              // valence != 4 at interior vertices
   long slit_ends_exact = 0, slit_ends_snapped = 0;  // slit ends on a column through them / snapped
@@ -25,5 +30,10 @@ struct QuadMesh {
 
 // Corner slit coordinates of quad f with v unwrapped to corner 0's period.
 std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& q, size_t f);
+
+// Slit coordinates at the bilinear point (s, t) of quad f: bilinear in the corners' (u, v)
+// on the grid, bilinear in the cap's disk coordinate w on a cap. False inside the removed
+// one-ring (no slit coordinates there).
+bool quadPointTau(const QuadMesh& q, size_t f, double s, double t, Eigen::Vector2d& tau);
 
 }  // namespace slitmap
