@@ -302,4 +302,24 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   return Q;
 }
 
+QuadRemeshResult quadRemeshFewestFlips(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, QuadOptions opt,
+                                       const std::vector<double>& gradings) {
+  if (gradings.empty()) throw InternalError("quadRemeshFewestFlips: no grading given");
+  QuadRemeshResult best;
+  bool have = false;
+  for (double g : gradings) {
+    opt.grading = g;
+    QuadRemeshResult r;
+    r.quads = quadRemesh(M, S, loc, opt);
+    r.quality = measureQuads(r.quads, M, loc);
+    r.grading = g;
+    if (!have || r.quality.flipped < best.quality.flipped) {
+      best = std::move(r);
+      have = true;
+    }
+    if (best.quality.flipped == 0) break;
+  }
+  return best;
+}
+
 }  // namespace slitmap

@@ -269,6 +269,30 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
   }
 }
 
+TEST(Quad, CrowdedScansGetUnflippedQuadsByGrading) {
+  // Where a square quad would span a fold of a crowded map (range scans with many holes,
+  // genus-3 cuts), the automatic choice grades rows and columns onto it: no flipped quads.
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  for (const char* f : {"meshlab_rangemap_lato000.ply", "ycb_scissors/textured_simple_reoriented.obj", "plane_holes.obj",
+                        "stanford_bun_zipper_res2.ply", "ogre.obj"}) {
+    MapRequest req;
+    req.input = corpus(f);
+    Progress p(true);
+    MapResult r = runSlitMap(req, p);
+    DomainLocator loc(r.surface.clean.mesh, r.map);
+    QuadOptions o;
+    o.poles = r.surface.topology.poles;
+    for (long density : {2000L, 8000L}) {
+      o.quads = density;
+      const QuadRemeshResult rr = quadRemeshFewestFlips(r.surface.clean.mesh, r.map, loc, o, kAutoQuadGradings);
+      std::printf("%-28s %6ld quads, grading %.1f, flipped %ld, angles %.1f/%.1f\n", f, rr.quality.quads, rr.grading,
+                  rr.quality.flipped, rr.quality.angle_min, rr.quality.angle_max);
+      EXPECT_EQ(rr.quality.flipped, 0) << f << " at " << density;
+      EXPECT_EQ(rr.quality.nonmanifold, 0) << f << " at " << density;
+    }
+  }
+}
+
 #include "slitmap/cage.h"
 
 namespace {

@@ -29,6 +29,7 @@
 #include "slitmap/domain_locator.h"
 #include "slitmap/mesh.h"
 #include "slitmap/quad_mesh.h"
+#include "slitmap/quad_quality.h"
 #include "slitmap/slit_map.h"
 #include "slitmap/topology.h"
 
@@ -44,5 +45,17 @@ struct QuadOptions {
 
 // Throws InputError for a non-positive or absurd density.
 QuadMesh quadRemesh(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadOptions& options);
+
+// The remesh at the first of `gradings` that flips no quad, else the one that flips fewest
+// (the first on ties), with its quality. Square quads (grading 0) come first; where a
+// quad would span a fold of a crowded scan, grading moves rows and columns onto it.
+struct QuadRemeshResult {
+  QuadMesh quads;
+  QuadQuality quality;
+  double grading = 0;
+};
+inline const std::vector<double> kAutoQuadGradings = {0.0, 0.5, 1.0, 0.75, 0.25};
+QuadRemeshResult quadRemeshFewestFlips(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator,
+                                       QuadOptions options, const std::vector<double>& gradings);
 
 }  // namespace slitmap

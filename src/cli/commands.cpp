@@ -144,8 +144,9 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "input surface and carry (u, v) as texture coordinates.\n\n"
                 "  --quads N          approximate quad count (default 4000)\n"
                 "  --edge-length L    mean edge length in mesh units instead\n"
-                "  --grade G          grade rows and columns by the conformal factor, 0..4 (default 0:\n"
-                "                     square quads; 1: about even spacing on the surface)\n"
+                "  --grade G|auto     grade rows and columns by the conformal factor, 0..4 (0: square\n"
+                "                     quads; 1: about even spacing on the surface); auto (default):\n"
+                "                     0, or 0.5, 1, 0.75, 0.25 where 0 would flip quads (the fewest)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
                 kCommonHelp);
     return 0;
@@ -155,8 +156,10 @@ int cmdQuad(const std::vector<std::string>& argv) {
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
-  qo.grading = a.getDouble("--grade", 0.0);
-  if (!(qo.grading >= 0 && qo.grading <= 4)) throw InputError("quad: --grade must be between 0 and 4");
+  std::vector<double> gradings = kAutoQuadGradings;
+  if (a.has("--grade") && a.get("--grade") != "auto") gradings = {a.getDouble("--grade", 0.0)};
+  for (double g : gradings)
+    if (!(g >= 0 && g <= 4)) throw InputError("quad: --grade must be between 0 and 4, or auto");
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
@@ -168,9 +171,9 @@ int cmdQuad(const std::vector<std::string>& argv) {
   DomainLocator loc(M, r.map);
   progress.begin("quad");
   qo.poles = r.surface.topology.poles;
-  QuadMesh q = quadRemesh(M, r.map, loc, qo);
-  progress.begin("quad_quality");
-  QuadQuality qq = measureQuads(q, M, loc);
+  const QuadRemeshResult rr = quadRemeshFewestFlips(M, r.map, loc, qo, gradings);
+  const QuadMesh& q = rr.quads;
+  const QuadQuality& qq = rr.quality;
   progress.begin("write");
   writeQuadObj(out, q, r.map.log_rho);
   progress.end();
@@ -192,7 +195,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                  {"flipped", qq.flipped},
                  {"degenerate", qq.degenerate},
                  {"nonmanifold", qq.nonmanifold},
-                 {"grading", qo.grading},
+                 {"grading", rr.grading},
                  {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}}};
     writeJson(a.get("--json"), j);
   }

@@ -39,7 +39,7 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
   QuadMesh q;
   Cage cage;
   if (kind == "quad") {
-    q = quadRemesh(M, S, loc, qo);
+    q = quadRemeshFewestFlips(M, S, loc, qo, kAutoQuadGradings).quads;
   } else {
     cage = buildCageChoosingGrading(M, S, loc, qo, kDefaultCageGradings, CageOptions{});
     q = cage.quads;

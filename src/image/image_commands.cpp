@@ -177,9 +177,10 @@ int cmdRun(const std::vector<std::string>& argv) {
   {
     progress.begin("quad");
     DomainLocator loc(r.map.surface.clean.mesh, r.map.map);
-    QuadMesh q = quadRemesh(r.map.surface.clean.mesh, r.map.map, loc, qo);
+    const QuadRemeshResult rr = quadRemeshFewestFlips(r.map.surface.clean.mesh, r.map.map, loc, qo, kAutoQuadGradings);
+    const QuadMesh& q = rr.quads;
     writeQuadObj((std::filesystem::path(out) / "quad.obj").string(), q, r.map.map.log_rho);
-    const QuadQuality qq = measureQuads(q, r.map.surface.clean.mesh, loc);
+    const QuadQuality& qq = rr.quality;
     progress.end();
     lim_quad_json = {{"file", (std::filesystem::path(out) / "quad.obj").string()}, {"quads", qq.quads},
                      {"irregular_vertices", qq.irregular_vertices}, {"flipped", qq.flipped}, {"nonmanifold", qq.nonmanifold},
