@@ -206,6 +206,21 @@ TEST(Quad, NonManifoldQuadMeshesAreCounted) {
   EXPECT_GT(measureQuads(flipped, m.mesh, loc).nonmanifold, 0);
 }
 
+TEST(Quad, SameInputGivesByteIdenticalQuadsCagesAndLimits) {
+  auto dir = tempDir("quad_det");
+  const std::string in = std::string(SLITMAP_SOURCE_DIR) + "/samples/face_shell.obj";
+  for (int run = 0; run < 2; ++run) {
+    const std::string tag = std::to_string(run);
+    RunResult q = runCli("quad " + in + " -o " + (dir / ("q" + tag + ".obj")).string() + " --quads 1500 --quiet");
+    RunResult c = runCli("cage " + in + " -o " + (dir / ("c" + tag + ".obj")).string() + " --limit " +
+                         (dir / ("l" + tag + ".obj")).string() + " --level 2 --quiet");
+    ASSERT_EQ(q.exit_code, 0) << q.err;
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+  }
+  for (const char* f : {"q", "c", "l"})
+    EXPECT_EQ(readBytes(dir / (std::string(f) + "0.obj")), readBytes(dir / (std::string(f) + "1.obj"))) << f;
+}
+
 TEST(Quad, BadDensitiesAreRefused) {
   auto m = mapMesh(makePlanarThreeHoles(0.08));
   DomainLocator loc(m.mesh, m.map);
