@@ -484,7 +484,6 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
       if (far < best) { best = far; pole.loop = int(l); }
     }
     if (pole.loop < 0) continue;
-    for (auto v : R.loops[size_t(pole.loop)].vertices) pole.link.push_back(toEigen(M.point(v)));
     R.poles.push_back(pole);
   }
   return R;

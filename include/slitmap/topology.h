@@ -47,7 +47,6 @@ struct TopologyOptions {
 struct Pole {
   int loop = -1;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> link;  // the loop's vertices: with position, the removed fan
 };
 
 struct TopologyResult {
