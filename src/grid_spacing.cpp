@@ -45,6 +45,22 @@ std::vector<double> conformalFactorProfile(const TriMesh& M, const SlitMap& S, G
   return smooth;
 }
 
+double meanConformalFactor(const TriMesh& M, const SlitMap& S, double u_lo, double u_hi) {
+  double num = 0, den = 0;
+  for (auto f : M.faces()) {
+    Eigen::Vector2d t[3];
+    int k = 0;
+    for (auto h : M.fh_range(f)) t[k++] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
+    const double u = (t[0].x() + t[1].x() + t[2].x()) / 3;
+    if (u < u_lo || u > u_hi) continue;
+    const Eigen::Vector2d e1 = t[1] - t[0], e2 = t[2] - t[0];
+    const double a2 = 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x()), a3 = M.calc_face_area(f);
+    num += std::sqrt(a2 * a3);  // lambda * domain area, lambda = sqrt(a3 / a2)
+    den += a2;
+  }
+  return den > 0 ? num / den : 0;
+}
+
 GridSpacing::GridSpacing(const TriMesh& M, const SlitMap& S, double g, Axis axis)
     : lo_(axis == U ? S.log_rho : 0.0), hi_(axis == U ? 0.0 : kTwoPi), periodic_(axis == V), g_(g) {
   if (g_ <= 0) return;

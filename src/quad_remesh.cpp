@@ -81,7 +81,11 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   const double P = cols_g.measure(kTwoPi), A = P * (rows_g.measure(u_top) - rows_g.measure(u_bottom));
   double side;                                   // quad side in the measures
   if (opt.edge_length > 0) {
-    const double lambda = std::sqrt(surfaceArea(M) / A);  // mean conformal factor
+    // A quad's edge on the surface is its side in the domain times the conformal factor
+    // there; quads are spread evenly over the domain (before grading), so the mean edge is
+    // side times the domain mean of the factor over the rows kept (caps excluded).
+    const double mean = meanConformalFactor(M, S, u_bottom, u_top);
+    const double lambda = mean > 0 ? mean : std::sqrt(surfaceArea(M) / A);
     side = opt.edge_length / lambda;
   } else {
     side = std::sqrt(A / double(opt.quads > 0 ? opt.quads : 4000));

@@ -221,6 +221,23 @@ TEST(Quad, SameInputGivesByteIdenticalQuadsCagesAndLimits) {
     EXPECT_EQ(readBytes(dir / (std::string(f) + "0.obj")), readBytes(dir / (std::string(f) + "1.obj"))) << f;
 }
 
+TEST(Quad, EdgeLengthGivesThatMeanEdge) {
+  // --edge-length L: the mean quad edge on the surface is L (within 10%), on a planar domain
+  // with slits and on the bumpy face shell.
+  for (int which = 0; which < 2; ++which) {
+    auto m = mapMesh(which == 0 ? makePlanarThreeHoles(0.03) : makeFaceShell(20000, 7));
+    DomainLocator loc(m.mesh, m.map);
+    QuadOptions o;
+    o.edge_length = which == 0 ? 0.05 : 0.02;
+    const QuadMesh q = quadRemesh(m.mesh, m.map, loc, o);
+    double sum = 0;
+    long n = 0;
+    for (const auto& f : q.quads)
+      for (int k = 0; k < 4; ++k, ++n) sum += (q.points[size_t(f[size_t(k)])] - q.points[size_t(f[size_t((k + 1) % 4)])]).norm();
+    EXPECT_NEAR(sum / n, o.edge_length, 0.1 * o.edge_length) << which;
+  }
+}
+
 TEST(Quad, BadDensitiesAreRefused) {
   auto m = mapMesh(makePlanarThreeHoles(0.08));
   DomainLocator loc(m.mesh, m.map);

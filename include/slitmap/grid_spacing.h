@@ -42,4 +42,9 @@ class GridSpacing {
 // of u over [log rho, 0] (bin 0 at log rho) or of v over [0, 2 pi), smoothed over +-4 bins.
 std::vector<double> conformalFactorProfile(const TriMesh& mesh, const SlitMap& map, GridSpacing::Axis axis, int bins);
 
+// The conformal factor's mean over the domain between rows u_lo and u_hi (weighted by
+// domain area): the mean surface edge of quads spread evenly over that part of the domain
+// is their domain side times this.
+double meanConformalFactor(const TriMesh& mesh, const SlitMap& map, double u_lo, double u_hi);
+
 }  // namespace slitmap
