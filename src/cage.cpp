@@ -44,13 +44,6 @@ std::unique_ptr<Far::TopologyRefiner> makeRefiner(const QuadMesh& Q) {
   return r;
 }
 
-// Slit coordinates of face point (s, t): bilinear in the corners (v unwrapped to corner 0).
-Eigen::Vector2d faceTau(const QuadMesh& Q, int f, double s, double t) {
-  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, size_t(f));
-  // Ptex parameterization of a quad: corner 0 at (0,0), 1 at (1,0), 2 at (1,1), 3 at (0,1).
-  return (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
-}
-
 struct Samples {
   std::vector<Far::LimitStencilTableFactory::LocationArray> arrays;
   std::vector<std::vector<float>> s, t;
@@ -78,7 +71,7 @@ Samples gridSamples(const QuadMesh& Q, int n, bool include_corners, SampleFaces 
         Eigen::Vector2d tau;
         if (!quadPointTau(Q, f, std::clamp(double(s), e, 1 - e), std::clamp(double(t), e, 1 - e), tau)) {
           if (which == SampleFaces::Targets) continue;
-          tau = faceTau(Q, int(f), s, t);
+          tau = quadBilinearTau(Q, f, s, t);
         }
         S.s[f].push_back(s);
         S.t[f].push_back(t);

@@ -106,13 +106,14 @@ DomainHit DomainLocator::locate(double u, double v) const {
   return hit;
 }
 
-Eigen::Vector3d DomainLocator::position(double u, double v) const {
-  const DomainHit h = locate(u, v);
+Eigen::Vector3d DomainLocator::point(const DomainHit& h) const {
   if (h.face < 0) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   int k = 0;
   for (auto vh : M_.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M_.point(vh));
   return p;
 }
+
+Eigen::Vector3d DomainLocator::position(double u, double v) const { return point(locate(u, v)); }
 
 }  // namespace slitmap

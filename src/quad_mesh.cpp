@@ -14,10 +14,14 @@ std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& Q, size_t f) {
   return c;
 }
 
+Eigen::Vector2d quadBilinearTau(const QuadMesh& Q, size_t f, double s, double t) {
+  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
+  return (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+}
+
 bool quadPointTau(const QuadMesh& Q, size_t f, double s, double t, Eigen::Vector2d& tau) {
   if (f < Q.grid_quads) {
-    const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
-    tau = (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+    tau = quadBilinearTau(Q, f, s, t);
     return true;
   }
   const QuadMesh::Cap* cap = nullptr;

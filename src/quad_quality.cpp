@@ -6,34 +6,23 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
 
 namespace slitmap {
 
 namespace {
-Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  int k = 0;
-  for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
-  return p;
-}
 
 // Vector area of the surface patch a quad replaces: 1/2 * closed integral of x cross dx
 // along the patch boundary (Stokes: the integral of the unit normal over the patch), the
 // boundary being the four iso-line pieces between the quad's corners traced on the input
 // at kSteps points each, a hair inside the quad so slit rows resolve to the quad's side.
 // This is the patch's mean orientation, robust to the scan's triangle-normal noise.
-Eigen::Vector3d patchVectorArea(const QuadMesh& Q, size_t f, const TriMesh& M, const DomainLocator& loc) {
+Eigen::Vector3d patchVectorArea(const QuadMesh& Q, size_t f, const DomainLocator& loc) {
   constexpr int kSteps = 4;
-  const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
   auto at = [&](double s, double t) {
     const double e = 1e-6;
-    s = std::clamp(s, e, 1 - e);
-    t = std::clamp(t, e, 1 - e);
-    const Eigen::Vector2d p = (1 - s) * (1 - t) * c[0] + s * (1 - t) * c[1] + s * t * c[2] + (1 - s) * t * c[3];
+    const Eigen::Vector2d p = quadBilinearTau(Q, f, std::clamp(s, e, 1 - e), std::clamp(t, e, 1 - e));
     const DomainHit h = loc.locate(p.x(), p.y());
-    return h.face < 0 ? Eigen::Vector3d::Zero().eval() : pointAt(M, h);
+    return h.face < 0 ? Eigen::Vector3d::Zero().eval() : loc.point(h);
   };
   const double corner[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), first = at(0, 0), prev = first;
@@ -121,7 +110,7 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       const DomainHit h = loc.locate(tw.x(), tw.y());
       if (h.face < 0) continue;
       const auto fn = M.calc_face_normal(FaceHandle(h.face));
-      const double d = std::abs((x - pointAt(M, h)).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
+      const double d = std::abs((x - loc.point(h)).dot(Eigen::Vector3d(fn[0], fn[1], fn[2])));
       sq += d * d;
       ++measured;
       q.hausdorff = std::max(q.hausdorff, d);
@@ -141,7 +130,7 @@ QuadQuality measureQuads(const QuadMesh& Q, const TriMesh& M, const DomainLocato
       continue;
     }
     // Flipped: the quad faces against the surface patch it replaces (vector areas).
-    if ((n1 + n2).dot(patchVectorArea(Q, fi, M, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
+    if ((n1 + n2).dot(patchVectorArea(Q, fi, loc)) < 0 && area > 1e-14 * diag * diag) ++q.flipped;
   }
   q.angle_mean = corners ? angle_sum / double(corners) : 0;
   q.aspect_mean = Q.quads.empty() ? 0 : aspect_sum / double(Q.quads.size());

@@ -3,10 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <limits>
-#include <map>
-#include <set>
 #include <tuple>
 
 #include "slitmap/error.h"
@@ -24,12 +20,6 @@ double surfaceArea(const TriMesh& M) {
   return a;
 }
 
-Eigen::Vector3d pointAt(const TriMesh& M, const DomainHit& h) {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  int k = 0;
-  for (auto v : M.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M.point(v));
-  return p;
-}
 }  // namespace
 
 QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
@@ -93,7 +83,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   int m = std::max(4, int(std::lround(P / side)));
   const int n_caps = (pole_top ? 1 : 0) + (pole_bottom ? 1 : 0);
   if (n_caps > 0) {
-    // The caps' quads count against the requested total (they are one-ring sized).
+    // The caps' quads count against the requested total.
     m = std::max(4, 4 * int(std::lround(m / 4.0)));
     const int m0 = m;
     for (int it = 0; it < 4 && opt.quads > 0; ++it) {  // fixed point: caps shrink with m
@@ -239,7 +229,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   auto addVertex = [&](double u, double v, double u_probe) {
     const DomainHit h = loc.locate(u_probe, v);
     if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
-    Q.points.push_back(pointAt(M, h));
+    Q.points.push_back(loc.point(h));
     Q.tau.emplace_back(u, v);
     return int(Q.points.size()) - 1;
   };
@@ -289,13 +279,13 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
         const double u = top ? u_row - std::log(rho) : u_row + std::log(rho);
         const DomainHit h = loc.locate(u, v);
         if (h.face < 0) throw InternalError("quad: a cap point has no surface point");
-        p = pointAt(M, h);
+        p = loc.point(h);
         tau = Eigen::Vector2d(u, v);
       } else {
         // Inside the removed one-ring: on the segment from the pole to the link point at v.
         const DomainHit h = loc.locate(top ? u_pole - delta : u_pole + delta, v);
         if (h.face < 0) throw InternalError("quad: a cap point has no surface point");
-        p = pole.position + (rho / eps) * (pointAt(M, h) - pole.position);
+        p = pole.position + (rho / eps) * (loc.point(h) - pole.position);
         tau = Eigen::Vector2d(u_pole, v);
       }
     });

@@ -65,6 +65,13 @@ long eulerCharacteristic(const QuadMesh& q) {
     }
   return long(verts.size()) - long(edges.size()) + long(q.quads.size());
 }
+// A corpus scan through the whole map job with default options.
+MapResult mapCorpus(const char* file) {
+  MapRequest req;
+  req.input = corpus(file);
+  Progress p(true);
+  return runSlitMap(req, p);
+}
 }  // namespace
 
 TEST(Quad, CylinderGivesAPerfectGrid) {
@@ -275,10 +282,7 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
   if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
   for (const char* f : {"stanford_bun_zipper.ply", "ict_face_head_derived.obj", "camelhead.off", "laurana50k_vcolor.ply",
                         "beetle.off", "igea.ply"}) {
-    MapRequest req;
-    req.input = corpus(f);
-    Progress p(true);
-    MapResult r = runSlitMap(req, p);
+    const MapResult r = mapCorpus(f);
     DomainLocator loc(r.surface.clean.mesh, r.map);
     QuadOptions o;
     o.poles = r.surface.topology.poles;
@@ -307,10 +311,7 @@ TEST(Quad, CrowdedScansGetUnflippedQuadsByGrading) {
   if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
   for (const char* f : {"meshlab_rangemap_lato000.ply", "ycb_scissors/textured_simple_reoriented.obj", "plane_holes.obj",
                         "stanford_bun_zipper_res2.ply", "ogre.obj"}) {
-    MapRequest req;
-    req.input = corpus(f);
-    Progress p(true);
-    MapResult r = runSlitMap(req, p);
+    const MapResult r = mapCorpus(f);
     DomainLocator loc(r.surface.clean.mesh, r.map);
     QuadOptions o;
     o.poles = r.surface.topology.poles;

@@ -31,6 +31,8 @@ class DomainLocator {
   DomainHit locate(double u, double v) const;
   // The surface point at (u, v).
   Eigen::Vector3d position(double u, double v) const;
+  // The surface point of a hit (its face's corners weighted by the barycentrics).
+  Eigen::Vector3d point(const DomainHit& hit) const;
 
  private:
   const TriMesh& M_;

@@ -21,7 +21,7 @@
 namespace slitmap {
 
 // Rings of quads between the row and the inner square (about square quads for square
-// corners at 0.8 of the link radius), and the quads a cap adds for an m-vertex row.
+// corners at 0.8 of the disk radius), and the quads a cap adds for an m-vertex row.
 int poleCapRings(int m);
 long poleCapQuads(int m);
 

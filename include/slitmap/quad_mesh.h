@@ -14,8 +14,8 @@ struct QuadMesh {
   std::vector<Eigen::Vector2d> tau;         // (u, v) of each vertex, v in [0, 2 pi)
   std::vector<std::array<int, 4>> quads;    // counter-clockwise as the input
   // quads[0, grid_quads) are the grid; after them come the pole caps, quads [begin, end)
-  // each. Cap vertices have no slit coordinates of their own: tau is their row's u and the
-  // v of the nearest row vertex by angle (zero-area texture coordinates).
+  // each. Cap vertices carry their slit coordinates (through the cap's disk); those inside
+  // the removed one-ring have none and take the puncture's level u_pole.
   size_t grid_quads = 0;
   struct Cap {
     size_t begin = 0, end = 0;  // its quads
@@ -30,6 +30,10 @@ struct QuadMesh {
 
 // Corner slit coordinates of quad f with v unwrapped to corner 0's period.
 std::array<Eigen::Vector2d, 4> quadCornerTau(const QuadMesh& q, size_t f);
+
+// Bilinear in the corners' slit coordinates (as quadCornerTau) at (s, t): ptex corner 0 at
+// (0, 0), 1 at (1, 0), 2 at (1, 1), 3 at (0, 1). Exact on grid quads (rectangles in the domain).
+Eigen::Vector2d quadBilinearTau(const QuadMesh& q, size_t f, double s, double t);
 
 // Slit coordinates at the bilinear point (s, t) of quad f: bilinear in the corners' (u, v)
 // on the grid, bilinear in the cap's disk coordinate w on a cap. False inside the removed

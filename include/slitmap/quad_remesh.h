@@ -17,11 +17,12 @@
 // input surface; vertices on a slit row inside the slit exist twice, one per side.
 //
 // Poles: a loop that is a puncture (a closed surface, or a disk, brought to two loops) is
-// not a hole of the input. Its boundary row (m vertices, m made a multiple of 4) is closed
-// again with a cap on the removed one-ring fan (pole_cap.h): a closed input gives a closed
-// quad mesh and a disk a disk; each cap adds four valence-3 vertices (a closed genus-0 quad
-// mesh needs valence defects summing to 4 chi = 8: here exactly the eight cap corners, as
-// on a cube). Caps are one-ring sized and count against the requested quads.
+// not a hole of the input. The log-polar rows next to it are replaced, from where the
+// conformal factor reaches a quarter of its maximum (at most halfway to the nearest slit),
+// by a cap laid out in the conformal disk of that region (pole_cap.h), m made a multiple of
+// 4: a closed input gives a closed quad mesh and a disk a disk; each cap adds four valence-3
+// vertices (a closed genus-0 quad mesh needs valence defects summing to 4 chi = 8: here
+// exactly the eight cap corners, as on a cube). Cap quads count against the requested quads.
 #pragma once
 
 #include <vector>

@@ -49,6 +49,15 @@ std::string meshOutput(const Args& a, const char* cmd) {
 }
 
 // The map part of a request: cleaning, topology, loops and ordering flags.
+// --grade G|auto: one grading, or `automatic` (the command's list of gradings to try).
+std::vector<double> gradingsFrom(const Args& a, const char* cmd, const std::vector<double>& automatic) {
+  std::vector<double> g = automatic;
+  if (a.has("--grade") && a.get("--grade") != "auto") g = {a.getDouble("--grade", 0.0)};
+  for (double x : g)
+    if (!(x >= 0 && x <= 4)) throw InputError(std::string(cmd) + ": --grade must be between 0 and 4, or auto");
+  return g;
+}
+
 MapRequest mapRequest(const Args& a, const std::string& input) {
   MapRequest req;
   req.input = input;
@@ -139,9 +148,10 @@ int cmdQuad(const std::vector<std::string>& argv) {
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
                 "Quad remesh traced from the iso-lines of Re and Im of the parallel slit map: rows at\n"
-                "every boundary level (gamma_0, gamma_1, each slit), columns periodic in v, slit ends\n"
-                "snapped to columns (the only irregular vertices, two per slit). Vertices lie on the\n"
-                "input surface and carry (u, v) as texture coordinates.\n\n"
+                "every boundary level (gamma_0, gamma_1, each slit), columns periodic in v and through\n"
+                "slit ends (snapped for slits under two columns), punctures closed with caps. Irregular\n"
+                "vertices: two per slit, four per cap. Vertices lie on the input surface and carry\n"
+                "(u, v) as texture coordinates.\n\n"
                 "  --quads N          approximate quad count (default 4000)\n"
                 "  --edge-length L    mean edge length in mesh units instead\n"
                 "  --grade G|auto     grade rows and columns by the conformal factor, 0..4 (0: square\n"
@@ -156,10 +166,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
-  std::vector<double> gradings = kAutoQuadGradings;
-  if (a.has("--grade") && a.get("--grade") != "auto") gradings = {a.getDouble("--grade", 0.0)};
-  for (double g : gradings)
-    if (!(g >= 0 && g <= 4)) throw InputError("quad: --grade must be between 0 and 4, or auto");
+  const std::vector<double> gradings = gradingsFrom(a, "quad", kAutoQuadGradings);
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
@@ -234,10 +241,7 @@ int cmdCage(const std::vector<std::string>& argv) {
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   QuadOptions qo;
   qo.quads = a.getLong("--quads", 2000);
-  std::vector<double> gradings = kDefaultCageGradings;
-  if (a.has("--grade") && a.get("--grade") != "auto") gradings = {a.getDouble("--grade", 0.0)};
-  for (double g : gradings)
-    if (!(g >= 0 && g <= 4)) throw InputError("cage: --grade must be between 0 and 4, or auto");
+  const std::vector<double> gradings = gradingsFrom(a, "cage", kDefaultCageGradings);
   if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
   const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
