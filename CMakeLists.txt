@@ -76,6 +76,8 @@ add_library(slitmap_core
   src/report.cpp
   src/generate.cpp
   src/image.cpp
+  src/uv_stretch.cpp
+  src/even_layout.cpp
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp

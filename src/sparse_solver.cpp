@@ -88,6 +88,24 @@ void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
 #endif
 }
 
+void SpdSolver::refactorize(const Eigen::SparseMatrix<double>& A) {
+  if (!A_) {
+    factorize(A);
+    return;
+  }
+  A_ = &A;
+  const auto t0 = std::chrono::steady_clock::now();
+#ifdef SLITMAP_HAVE_CHOLMOD
+  impl_->llt.factorize(A);
+  const bool ok = impl_->llt.info() == Eigen::Success;
+#else
+  impl_->ldlt.factorize(A);
+  const bool ok = impl_->ldlt.info() == Eigen::Success;
+#endif
+  factor_s_ += seconds(t0);
+  if (!ok) throw InternalError("sparse Cholesky refactorization failed: the system is not positive definite");
+}
+
 Eigen::VectorXd SpdSolver::solve(const Eigen::VectorXd& b, double* residual) const {
   if (!A_) throw InternalError("SpdSolver::solve before factorize");
   const Eigen::SparseMatrix<double>& A = *A_;

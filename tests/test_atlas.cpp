@@ -115,7 +115,8 @@ TEST(Atlas, TexelsAreSquareOnAConformalAnnulus) {
   AtlasOptions o;
   o.size = 1024;
   o.slit_gap_px = 0;
-  AtlasLayout L = layoutAtlas(m.mesh, m.map, o);
+  o.layout = LayoutKind::Conformal;
+  AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
   double worst = 0;
   for (auto f : m.mesh.faces()) {
     Eigen::Vector3d P[3];
@@ -142,7 +143,8 @@ TEST(Atlas, SlitGapWarpNeverFolds) {
   AtlasOptions o;
   o.size = 1024;
   o.slit_gap_px = 8;
-  AtlasLayout L = layoutAtlas(m.mesh, m.map, o);
+  o.layout = LayoutKind::Conformal;
+  AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
   EXPECT_EQ(measureMapQuality(m.mesh, L.uv).flipped_triangles, 0);
   // The gap opens: each side of a slit moves away from its level by up to half the gap
   // (the two sides are different vertices of the slit loop).

@@ -26,6 +26,11 @@ class SpdSolver {
   // Analyzes and factorizes A (lower triangle used). Throws InternalError if A is not
   // positive definite.
   void factorize(const Eigen::SparseMatrix<double>& A);
+  // Factorizes a matrix with the sparsity pattern of the last factorize() call, reusing its
+  // symbolic analysis (ordering and supernodes): iterative methods that change only the
+  // values pay the numeric factorization alone. Throws InternalError if A is not positive
+  // definite (the previous factor is then unusable).
+  void refactorize(const Eigen::SparseMatrix<double>& A);
   // Solves A x = b; residual receives the final relative residual.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, double* residual = nullptr) const;
 

@@ -1,5 +1,6 @@
 #include "slitmap/atlas_job.h"
 
+#include <cmath>
 #include <filesystem>
 #include <future>
 
@@ -62,7 +63,7 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
     R.texture_used = ref.path.empty() ? "embedded" : ref.path;
   }
   progress.begin("layout");
-  R.layout = layoutAtlas(M, R.map.map, req.layout);
+  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
   progress.begin("bake");
   MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
   R.color_source = eval.colorSource();
@@ -119,9 +120,17 @@ void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress
 nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
   nlohmann::json j = mapReport(R.map, progress);
   const auto& L = R.layout;
-  j["atlas"] = {{"width", L.width},
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  j["atlas"] = {{"layout", layoutKindName(L.kind)},
+                {"width", L.width},
                 {"height", L.height},
                 {"slit_gap_px", L.slit_gap_px},
+                {"slit_gap_px_min", L.slit_gap_px_min},
+                {"l2_stretch", num(L.stretch.l2)},
+                {"texture_efficiency", L.stretch.efficiency},
+                {"chart_share", L.stretch.chart_share},
+                {"anisotropy", L.stretch.anisotropy},
+                {"flipped_uv", L.stretch.flipped},
                 {"coverage", R.bake.coverage},
                 {"dilated_texels", R.bake.dilated_texels},
                 {"texel_density", {{"min", L.texel_density.min}, {"median", L.texel_density.median}, {"max", L.texel_density.max}}},
@@ -130,6 +139,13 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"color_source", R.color_source},
                 {"texture", R.texture_used},
                 {"files", R.files}};
+  if (L.kind == LayoutKind::Even)
+    j["atlas"]["even"] = {{"iterations", L.even.iterations},
+                          {"energy", L.even.energy},
+                          {"energy_start", num(L.even.energy_start)},
+                          {"aspect", L.even.aspect},
+                          {"start_faces_outside_barrier", L.even.barrier_excluded_start},
+                          {"solve_residual", L.even.solve_residual}};
   return j;
 }
 

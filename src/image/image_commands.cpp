@@ -32,7 +32,7 @@ namespace {
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
                                             "--puncture", "--ordering", "--texture", "--threads", "--surface",
-                                            "--quads", "--level"};
+                                            "--quads", "--level", "--layout"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
 void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes) {
@@ -50,6 +50,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.layout.square = a.has("--aspect");
   if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
   req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
+  req.layout.layout = parseLayoutKind(a.get("--layout", "even"));
   req.bake.bakes = parseBakeList(a.get("--bake", default_bakes));
   req.bake.samples = a.getInt("--samples", 4);
   req.normal_depth = a.getInt("--depth", 8);
