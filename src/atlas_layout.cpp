@@ -101,21 +101,31 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
 
   // The exact layout and its aspect (width / height).
   double aspect = 2 * M_PI / -S.log_rho;
+  L.uv_exact.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
+  for (auto h : M.halfedges())
+    if (!M.is_boundary(h))
+      L.uv_exact[size_t(h.idx())] =
+          Eigen::Vector2d(S.v[size_t(h.idx())] / (2 * M_PI), S.u[size_t(M.to_vertex_handle(h).idx())] / S.log_rho);
+  if (opt.power_of_two) aspect = std::exp2(std::round(std::log2(aspect)));
   if (opt.layout == LayoutKind::Even) {
     EvenLayoutOptions eo = opt.even;
     eo.square = opt.square;
     eo.power_of_two = opt.power_of_two;
     L.even = evenLayout(M, S, loops, eo);
-    L.uv_exact = std::move(L.even.uv);
+    // Kept only if it is flip-free and samples the surface better than the conformal
+    // layout (measured at the same aspect rule, without the gap); else the conformal one
+    // is written and the report says why.
+    const double conformal_eff = measureUvStretch(M, L.uv_exact, opt.square ? 1.0 : aspect, 1.0).efficiency;
+    const UvStretch even_st = measureUvStretch(M, L.even.uv, opt.square ? 1.0 : L.even.aspect, 1.0);
+    if (L.even.flipped > 0) L.fallback = "the even layout left " + std::to_string(L.even.flipped) + " flipped triangles";
+    else if (!(even_st.efficiency > conformal_eff)) L.fallback = "the even layout sampled the surface no better";
+    if (L.fallback.empty()) {
+      L.uv_exact = std::move(L.even.uv);
+      aspect = L.even.aspect;
+    } else {
+      L.kind = LayoutKind::Conformal;
+    }
     L.even.uv.clear();
-    aspect = L.even.aspect;
-  } else {
-    L.uv_exact.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
-    for (auto h : M.halfedges())
-      if (!M.is_boundary(h))
-        L.uv_exact[size_t(h.idx())] =
-            Eigen::Vector2d(S.v[size_t(h.idx())] / (2 * M_PI), S.u[size_t(M.to_vertex_handle(h).idx())] / S.log_rho);
-    if (opt.power_of_two) aspect = std::exp2(std::round(std::log2(aspect)));
   }
   if (opt.square) L.width = L.height = opt.size;
   else if (opt.power_of_two) {

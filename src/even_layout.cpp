@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
 #include "slitmap/error.h"
 #include "slitmap/sparse_solver.h"
 
@@ -42,12 +46,12 @@ struct Problem {
   explicit Problem(const TriMesh& mesh) : M(mesh) {}
 };
 
-// Jacobian of face f for per-vertex X, Y and period a: rows grad X, grad Y in the local frame.
-inline void jacobian(const Problem& P, int f, const std::vector<double>& X, const std::vector<double>& Y, double a,
-                     double J[4]) {
+// Jacobian of face f for per-vertex X, Y and period a, through the gradient operator Dop
+// (rows grad X, grad Y in the face's local frame).
+inline void jacobian(const Problem& P, const std::array<double, 6>& D, int f, const std::vector<double>& X,
+                     const std::vector<double>& Y, double a, double J[4]) {
   const auto& v = P.fv[size_t(f)];
   const auto& o = P.off[size_t(f)];
-  const auto& D = P.D[size_t(f)];
   const double x0 = X[size_t(v[0])] + a * o[0], x1 = X[size_t(v[1])] + a * o[1], x2 = X[size_t(v[2])] + a * o[2];
   const double y0 = Y[size_t(v[0])], y1 = Y[size_t(v[1])], y2 = Y[size_t(v[2])];
   J[0] = D[0] * x0 + D[1] * x1 + D[2] * x2;
@@ -56,16 +60,15 @@ inline void jacobian(const Problem& P, int f, const std::vector<double>& X, cons
   J[3] = D[3] * y0 + D[4] * y1 + D[5] * y2;
 }
 
-// The energy of the header, per unit surface area; in_barrier[f] selects symmetric Dirichlet
-// (else the rigid pull). Infinite if a barrier face is not positive.
-double energy(const Problem& P, const std::vector<double>& X, const std::vector<double>& Y, double a, double t,
-              const std::vector<char>& in_barrier) {
+// Symmetric Dirichlet per unit surface area of the Jacobians through the operators Dop (which
+// carry the reference scale); faces outside the barrier are pulled toward a rotation instead.
+// Infinite if a barrier face is not positive.
+double energy(const Problem& P, const std::vector<std::array<double, 6>>& Dop, const std::vector<double>& X,
+              const std::vector<double>& Y, double a, const std::vector<char>& in_barrier) {
   double e = 0;
-  const double inv_t = 1.0 / t;
   for (int f = 0; f < P.nf; ++f) {
     double J[4];
-    jacobian(P, f, X, Y, a, J);
-    for (double& j : J) j *= inv_t;
+    jacobian(P, Dop[size_t(f)], f, X, Y, a, J);
     const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
     if (in_barrier[size_t(f)]) {
       if (!(s.s2 > 0)) return std::numeric_limits<double>::infinity();
@@ -231,12 +234,13 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
 
   std::vector<char> in_barrier(size_t(P.nf), 0);
   auto target = [&] { return opt.surface_scale * std::sqrt(a / P.area); };
+  double t = target();
   auto updateBarrier = [&] {
     long excluded = 0;
     for (int f = 0; f < P.nf; ++f) {
       if (in_barrier[size_t(f)]) continue;
       double J[4];
-      jacobian(P, f, X, Y, a, J);
+      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
       const double det = J[0] * J[3] - J[1] * J[2];
       if (det > 0 && std::isfinite(det)) in_barrier[size_t(f)] = 1;
       else ++excluded;
@@ -244,8 +248,17 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     return excluded;
   };
   R.barrier_excluded_start = updateBarrier();
-  double t = target();
-  R.energy_start = energy(P, X, Y, a, t, in_barrier);
+  // The operators D / t: the Jacobians in units of the target scale.
+  std::vector<std::array<double, 6>> Dref(size_t(P.nf));
+  auto trueOperators = [&] {
+    for (int f = 0; f < P.nf; ++f)
+      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / t;
+  };
+  auto trueEnergy = [&](const std::vector<double>& Xs, const std::vector<double>& Ys) {
+    trueOperators();
+    return energy(P, Dref, Xs, Ys, a, in_barrier);
+  };
+  R.energy_start = trueEnergy(X, Y);
 
   SpdSolver solver(Ordering::Amd);
   bool factored = false;
@@ -260,7 +273,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       double Sx = 0, Sy = 0;
       for (int f = 0; f < P.nf; ++f) {
         double J[4];
-        jacobian(P, f, X, Y, a, J);
+        jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
         const double det = J[0] * J[3] - J[1] * J[2];
         Sx += P.A[size_t(f)] * (J[0] * J[0] + J[1] * J[1]) / (det * det);
         Sy += P.A[size_t(f)] * (J[2] * J[2] + J[3] * J[3]) / (det * det);
@@ -275,22 +288,28 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         for (double& x : X) x *= alpha;
         a *= alpha;
         t = target();
-        E = energy(P, X, Y, a, t, in_barrier);
       }
     }
+    trueOperators();
+    const double Eit = energy(P, Dref, X, Y, a, in_barrier);
 
-    // Local step and assembly of the proxy's normal equations.
+    auto clk = [] { return std::chrono::steady_clock::now(); };
+    auto secs = [](auto a0, auto b0) { return std::chrono::duration<double>(b0 - a0).count(); };
+    const auto t_asm = clk();
+    // Local step and assembly of the proxy's normal equations (targets: rotations, the
+    // scale being in the reference operators).
     double* K = P.K.valuePtr();
     std::fill(K, K + P.K.nonZeros(), 0.0);
     b.setZero();
     for (int f = 0; f < P.nf; ++f) {
+      const auto& D = Dref[size_t(f)];
       double J[4];
-      jacobian(P, f, X, Y, a, J);
+      jacobian(P, D, f, X, Y, a, J);
       const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
-      const double T[4] = {t * std::cos(theta), -t * std::sin(theta), t * std::sin(theta), t * std::cos(theta)};
+      const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
       double Mw[3];  // M = W^T W: m00, m01, m11
       if (in_barrier[size_t(f)]) {
-        const Svd2 s = svd2(J[0] / t, J[1] / t, J[2] / t, J[3] / t);
+        const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
         auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
         const double w1 = w2(s.s1), w2v = w2(s.s2);
         // left singular vectors: eigenvectors of J J^T
@@ -304,7 +323,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         Mw[0] = Mw[2] = kPullWeight2;
         Mw[1] = 0;
       }
-      const auto& D = P.D[size_t(f)];
       const auto& v = P.fv[size_t(f)];
       const auto& o = P.off[size_t(f)];
       const double Af = P.A[size_t(f)];
@@ -340,6 +358,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         if (col[l] >= 0) b[col[l]] += rhs;
       }
     }
+    const auto t_fac = clk();
     if (!factored) {
       solver.factorize(P.K);
       factored = true;
@@ -353,31 +372,35 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
       dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
     }
-    // Line search: below 0.8 of the first inversion, then halve until E decreases.
+    const auto t_ls = clk();
+    // Line search: below 0.8 of the first inversion, then halve until this iteration's
+    // energy decreases.
     double s = std::min(1.0, 0.8 * maxStep(P, X, Y, dX, dY, a, in_barrier));
-    double Enew = E;
+    double Enew = Eit;
     bool moved = false;
     for (int tries = 0; tries < 40 && s > 0; ++tries, s *= 0.5) {
       for (int vi = 0; vi < P.nv; ++vi) {
         Xt[size_t(vi)] = X[size_t(vi)] + s * dX[size_t(vi)];
         Yt[size_t(vi)] = Y[size_t(vi)] + s * dY[size_t(vi)];
       }
-      Enew = energy(P, Xt, Yt, a, t, in_barrier);
-      if (Enew < E) {
+      Enew = energy(P, Dref, Xt, Yt, a, in_barrier);
+      if (Enew < Eit) {
         moved = true;
         break;
       }
     }
     R.iterations = it + 1;
+    if (std::getenv("SLITMAP_DEBUG_EVEN"))
+      std::fprintf(stderr, "even it %d: E %.6g -> %.6g step %.3g aspect %.4f outside %ld  asm %.3f fac+solve %.3f ls %.3f\n",
+                   it, Eit, Enew, s, a, long(std::count(in_barrier.begin(), in_barrier.end(), 0)),
+                   secs(t_asm, t_fac), secs(t_fac, t_ls), secs(t_ls, clk()));
     if (!moved) break;
     X.swap(Xt);
     Y.swap(Yt);
-    const double decrease = (E - Enew) / E;
-    E = Enew;
-    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) {
-      updateBarrier();  // faces that became positive join the barrier: E changes with them
-      E = energy(P, X, Y, a, t, in_barrier);
-    }
+    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) updateBarrier();  // faces that became positive join
+    const double Etrue = trueEnergy(X, Y);
+    const double decrease = (E - Etrue) / E;
+    E = Etrue;
     if (it >= aspect_iterations && decrease < opt.tolerance) {
       if (++small_steps >= 2) break;
     } else {
@@ -396,7 +419,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   for (size_t k = 0; k < loops.size(); ++k) R.level[k] = Y[size_t(loops[k].vertices.front().idx())];
   for (int f = 0; f < P.nf; ++f) {
     double J[4];
-    jacobian(P, f, X, Y, a, J);
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
     if (!(J[0] * J[3] - J[1] * J[2] > 0)) ++R.flipped;
   }
   return R;

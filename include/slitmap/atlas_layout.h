@@ -64,7 +64,8 @@ struct AtlasLayout {
   double slit_gap_px_min = 0;       // the smallest gap kept on any slit (halved where the warp would fold)
   struct Density { double min = 0, median = 0, max = 0; } texel_density;  // texels per unit surface area
   UvStretch stretch;                // of uv, as written (flipped: flipped_uv of the report)
-  EvenLayoutResult even;            // iterations, energy, ... (kind == Even)
+  EvenLayoutResult even;            // iterations, energy, ... (when the even layout was computed)
+  std::string fallback;             // why the conformal layout was written although even was asked
 };
 
 // Throws InputError for a size outside [16, 16384].

@@ -48,8 +48,8 @@ namespace slitmap {
 
 struct EvenLayoutOptions {
   double surface_scale = 3.0;  // k above
-  int max_iterations = 60;
-  double tolerance = 1e-3;     // stop when an iteration lowers E by less than this fraction (twice)
+  int max_iterations = 40;
+  double tolerance = 2e-3;     // stop when an iteration lowers E by less than this fraction (twice)
   bool square = false;         // aspect fixed at 1
   bool power_of_two = false;   // aspect restricted to 2^j
   double aspect = 0;           // > 0: fixed aspect (width / height)

@@ -139,8 +139,10 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"color_source", R.color_source},
                 {"texture", R.texture_used},
                 {"files", R.files}};
-  if (L.kind == LayoutKind::Even)
-    j["atlas"]["even"] = {{"iterations", L.even.iterations},
+  if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
+  if (L.even.iterations > 0)
+    j["atlas"]["even"] = {{"flipped", L.even.flipped},
+                          {"iterations", L.even.iterations},
                           {"energy", L.even.energy},
                           {"energy_start", num(L.even.energy_start)},
                           {"aspect", L.even.aspect},

@@ -9,6 +9,7 @@
 #include "slitmap/mesh_clean.h"
 #include "slitmap/quad_io.h"
 #include "slitmap/quad_remesh.h"
+#include <cmath>
 #include <filesystem>
 
 namespace slitmap {
@@ -45,8 +46,10 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
     q = cage.quads;
   }
   st.quads = long(q.quads.size());
-  // The derived surface as a triangle soup whose corner UVs are its atlas coordinates
-  // (no slit gap: the layout of the derived surface is the exact conformal one).
+  // The derived surface as a triangle soup whose corner UVs are its conformal atlas
+  // coordinates (U, V) = (v / 2 pi, u / log rho), from which its slit coordinates are read
+  // back after cleaning; with the even layout its atlas UVs are that layout's map at those
+  // coordinates (no slit gap in either).
   SourceMesh soup;
   soup.path = kind + " surface";
   auto uvOf = [&](const Eigen::Vector2d& tau) { return Eigen::Vector2f(float(tau.y() / (2 * M_PI)), float(tau.x() / S.log_rho)); };
@@ -95,6 +98,22 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
     const auto& t = target.mesh.texcoord2D(h);
     L.uv[size_t(h.idx())] = Eigen::Vector2d(t[0], t[1]);
     tau[size_t(h.idx())] = Eigen::Vector2d(double(t[1]) * S.log_rho, double(t[0]) * 2 * M_PI);
+  }
+  if (A.layout.kind == LayoutKind::Even) {
+    // The even layout is a piecewise-linear map of the slit domain: evaluate it at each
+    // corner's slit coordinates, each triangle unwrapped across the period of U.
+    for (auto f : target.mesh.faces()) {
+      double u_first = 0;
+      bool first = true;
+      for (auto h : target.mesh.fh_range(f)) {
+        const Eigen::Vector2d& t = tau[size_t(h.idx())];
+        const DomainHit hit = loc.locate(t.x(), t.y());
+        Eigen::Vector2d uv = layoutUV(M, A.layout, hit.face, hit.bary);
+        if (first) u_first = uv.x(), first = false;
+        else uv.x() -= std::round(uv.x() - u_first);
+        L.uv[size_t(h.idx())] = uv;
+      }
+    }
   }
   // Source: the original scan, with its texture when it has one.
   MeshEvaluator source(M, A.layout, A.texture.empty() ? nullptr : &A.texture);

@@ -35,7 +35,7 @@ const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake"
                                             "--quads", "--level", "--layout"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
-void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes) {
+void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes, bool power_of_two_default) {
   if (a.positional().size() != 1) throw InputError("expected exactly one mesh file");
   req.map.input = a.positional()[0];
   protectInputPath(req.map.input);
@@ -51,6 +51,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
   req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
   req.layout.layout = parseLayoutKind(a.get("--layout", "even"));
+  req.layout.power_of_two = power_of_two_default ? !a.has("--npot") : a.has("--pot");
   req.bake.bakes = parseBakeList(a.get("--bake", default_bakes));
   req.bake.samples = a.getInt("--samples", 4);
   req.normal_depth = a.getInt("--depth", 8);
@@ -62,14 +63,17 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
 }
 
 int cmdAtlas(const std::vector<std::string>& argv) {
-  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
+  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--pot"});
   if (a.help()) {
     std::printf(
         "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
         "Bakes the mesh's textures into one chart filling the parallel slit rectangle and writes\n"
         "OUT_DIR/atlas.obj (+ atlas.mtl) with the new UVs and one image per bake.\n\n"
+        "  --layout L      even (default: texels spread evenly over the surface, stretch-optimized)\n"
+        "                  or conformal (the slit rectangle itself)\n"
         "  --size N        longer image side in texels (default 2048; 16..16384)\n"
-        "  --aspect 1      force a square image (default: the rectangle's 2 pi : -log rho)\n"
+        "  --aspect 1      force a square image (default: the layout's own aspect)\n"
+        "  --pot           both image sides powers of two (the longer the largest <= N)\n"
         "  --bake LIST     comma list of color, normal, normal_object, position, checker, scale\n"
         "                  (default color)\n"
         "  --samples S     samples per texel (default 4, deterministic jitter)\n"
@@ -84,7 +88,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
     return 0;
   }
   AtlasRequest req;
-  readAtlasFlags(a, req, "color");
+  readAtlasFlags(a, req, "color", false);
   req.out_dir = a.has("-o") ? a.get("-o") : a.get("--output");
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   Progress progress(a.has("--quiet"));
@@ -97,7 +101,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
 }
 
 int cmdExport(const std::vector<std::string>& argv) {
-  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
+  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot"});
   if (a.help()) {
     std::printf(
         "usage: slitmap export MESH -o MODEL.glb|MODEL.gltf [options]\n\n"
@@ -111,14 +115,15 @@ int cmdExport(const std::vector<std::string>& argv) {
         "  --quads N       quad / cage density for quad and limit (default 2000)\n"
         "  --level K       limit tessellation level (default 3)\n"
         "  --bake LIST     color,normal (default both)\n"
-        "  --size N --aspect 1 --samples S --slit-gap PX --depth 8|16 --texture F --texture-flip-v\n"
-        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O --threads T\n"
-        "                  as for atlas and map\n"
+        "  --layout even|conformal --size N --aspect 1 --samples S --slit-gap PX --depth 8|16\n"
+        "  --texture F --texture-flip-v --outer I --inner J --weld EPS --component K\n"
+        "  --puncture X,Y,Z --ordering O --threads T   as for atlas and map\n"
+        "  --npot          allow image sides that are not powers of two (default: powers of two)\n"
         "  --json FILE     the report (atlas report plus \"gltf\")\n");
     return 0;
   }
   ExportRequest req;
-  readAtlasFlags(a, req.atlas, "color,normal");
+  readAtlasFlags(a, req.atlas, "color,normal", true);
   req.surface = a.get("--surface", "original");
   req.quads = a.getLong("--quads", 2000);
   req.level = a.getInt("--level", 3);
@@ -133,7 +138,7 @@ int cmdExport(const std::vector<std::string>& argv) {
 }
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v"});
+  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot"});
   if (a.help()) {
     std::printf(
         "usage: slitmap run MESH -o OUT_DIR [options]\n\n"
@@ -142,11 +147,12 @@ int cmdRun(const std::vector<std::string>& argv) {
         "(cage.obj, --quads faces, default 2000) and its limit surface (limit.obj, --level K,\n"
         "default 3), GLBs of the original and the limit surface (model.glb, model_limit.glb) and\n"
         "one report of every stage (report.json), with a progress line per stage and a summary.\n"
-        "Options: those of atlas (default --bake color,normal), --quads N, --level K.\n");
+        "Options: those of atlas (default --bake color,normal; image sides powers of two unless\n"
+        "--npot), --quads N, --level K.\n");
     return 0;
   }
   AtlasRequest req;
-  readAtlasFlags(a, req, "color,normal");
+  readAtlasFlags(a, req, "color,normal", true);
   nlohmann::json lim_quad_json;
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   req.out_dir = (std::filesystem::path(out) / "atlas").string();

@@ -352,7 +352,7 @@ export function uvStats(mesh, opts = {}) {
   for (let i = 0; i < count.length; i++) { if (count[i] >= 1) c1++; if (count[i] >= 2) c2++; }
   const coverage = c1 / (R * R), overlap = c2 / (R * R);
 
-  const shareClipped = sumAuv > 1;
+  const shareClipped = sumAuv > 1 + 1e-9; // (a full single chart sums to 1 up to rounding)
   const effShare = Math.min(sumAuv, 1);
   const efficiency = Number.isFinite(l2) ? effShare / (l2 * l2) : 0;
   const efficiencyFinite = effShare / (l2Finite * l2Finite);

@@ -67,7 +67,7 @@ const nv = P.length / 3;
 if (nf === 0) { console.error(`xatlas_unwrap: ${inFile}: no faces`); process.exit(2); }
 
 // --- split into pieces of <= MAXV vertices (BFS over edge-adjacent faces) ---
-const MAXV = 65000;
+const MAXV = +(process.env.XATLAS_MAX_VERTS || 65000); // (env override for testing the split)
 function splitPieces() {
   if (nv <= MAXV) return [Int32Array.from({ length: nf }, (_, i) => i)];
   // face adjacency through sorted half-edge keys

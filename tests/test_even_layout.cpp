@@ -1,0 +1,184 @@
+// The even layout (stretch-optimized slit domain): exact levels, one level per slit, no
+// flipped triangle, periodic U, efficiency measured independently from the written atlas.obj
+// (its own L2 code, through dP/dU and dP/dV), better than the conformal layout, determinism,
+// bad --layout values.
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "map_fixture.h"
+#include "slitmap/atlas_job.h"
+#include "slitmap/error.h"
+#include "slitmap/mesh_io.h"
+#include "test_util.h"
+
+using namespace slitmap;
+using namespace slitmap::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Sander's normalized L2 stretch and efficiency of a triangle soup with corner UVs, written
+// here from the texture -> surface derivatives (not uv_stretch.cpp's surface -> texture
+// Jacobian): L2(T)^2 = (|dP/ds|^2 + |dP/dt|^2) / 2 in texel units.
+struct Measured {
+  double l2 = 0, efficiency = 0;
+  long flipped = 0;
+};
+Measured measure(const std::vector<Eigen::Vector3d>& pos, const std::vector<std::array<int, 3>>& tri,
+                 const std::vector<std::array<Eigen::Vector2d, 3>>& uv, double W, double H) {
+  double a3 = 0, at = 0, l2 = 0;
+  Measured m;
+  for (size_t f = 0; f < tri.size(); ++f) {
+    const Eigen::Vector3d P0 = pos[size_t(tri[f][0])], P1 = pos[size_t(tri[f][1])], P2 = pos[size_t(tri[f][2])];
+    const Eigen::Vector2d t0(uv[f][0].x() * W, uv[f][0].y() * H), t1(uv[f][1].x() * W, uv[f][1].y() * H),
+        t2(uv[f][2].x() * W, uv[f][2].y() * H);
+    const Eigen::Vector2d d1 = t1 - t0, d2 = t2 - t0;
+    const double det = d1.x() * d2.y() - d1.y() * d2.x();
+    if (det <= 0) {
+      ++m.flipped;
+      continue;
+    }
+    const Eigen::Vector3d e1 = P1 - P0, e2 = P2 - P0;
+    const Eigen::Vector3d Ps = (e1 * d2.y() - e2 * d1.y()) / det, Pt = (e2 * d1.x() - e1 * d2.x()) / det;
+    const double area3 = 0.5 * e1.cross(e2).norm();
+    a3 += area3;
+    at += 0.5 * det;
+    l2 += area3 * 0.5 * (Ps.squaredNorm() + Pt.squaredNorm());
+  }
+  m.l2 = std::sqrt(l2 / a3) * std::sqrt(at / a3);
+  m.efficiency = at / (W * H) / (m.l2 * m.l2);
+  return m;
+}
+
+AtlasRequest request(const std::string& mesh, const std::string& out, LayoutKind kind) {
+  AtlasRequest req;
+  req.map.input = mesh;
+  req.out_dir = out;
+  req.layout.size = 512;
+  req.layout.slit_gap_px = 0;
+  req.layout.layout = kind;
+  req.bake.bakes = parseBakeList("checker");
+  return req;
+}
+
+}  // namespace
+
+TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
+  auto m = mapMesh(makePlanarThreeHoles(0.04));
+  AtlasOptions o;
+  o.size = 512;
+  o.slit_gap_px = 0;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  ASSERT_EQ(L.kind, LayoutKind::Even) << L.fallback;
+  EXPECT_EQ(L.stretch.flipped, 0);
+  for (size_t k = 0; k < m.topo.loops.size(); ++k) {
+    double lo = 1e300, hi = -1e300;
+    for (auto v : m.topo.loops[k].vertices)
+      for (auto h : m.mesh.vih_range(v))
+        if (!m.mesh.is_boundary(h)) {
+          lo = std::min(lo, L.uv[size_t(h.idx())].y());
+          hi = std::max(hi, L.uv[size_t(h.idx())].y());
+        }
+    if (m.map.role[k] == LoopRole::Outer) {
+      EXPECT_EQ(lo, 0.0);
+      EXPECT_EQ(hi, 0.0);
+    } else if (m.map.role[k] == LoopRole::Inner) {
+      EXPECT_EQ(lo, 1.0);
+      EXPECT_EQ(hi, 1.0);
+    } else {
+      EXPECT_EQ(lo, hi) << "slit " << k << " is not one segment";  // a level of its own, exactly
+      EXPECT_GT(lo, 0.0);
+      EXPECT_LT(lo, 1.0);
+    }
+  }
+  // U periodic with period 1: around gamma_0 the U increments add up to exactly one period.
+  const auto& outer = m.topo.loops[size_t(m.map.outer)].vertices;
+  double turn = 0;
+  for (size_t i = 0; i < outer.size(); ++i) {
+    const auto a = outer[i], b = outer[(i + 1) % outer.size()];
+    const auto h = m.mesh.find_halfedge(a, b);
+    const auto g = m.mesh.is_boundary(h) ? m.mesh.opposite_halfedge_handle(h) : h;
+    // the face's corners at a and b
+    Eigen::Vector2d ua, ub;
+    for (auto c : m.mesh.fh_range(m.mesh.face_handle(g))) {
+      if (m.mesh.to_vertex_handle(c) == a) ua = L.uv[size_t(c.idx())];
+      if (m.mesh.to_vertex_handle(c) == b) ub = L.uv[size_t(c.idx())];
+    }
+    turn += ub.x() - ua.x();
+  }
+  EXPECT_NEAR(std::abs(turn), 1.0, 1e-9);
+  AtlasOptions oc = o;
+  oc.layout = LayoutKind::Conformal;
+  const AtlasLayout C = layoutAtlas(m.mesh, m.map, m.topo.loops, oc);
+  std::printf("planar three holes: efficiency conformal %.4f, even %.4f\n", C.stretch.efficiency, L.stretch.efficiency);
+  EXPECT_GT(L.stretch.efficiency, C.stretch.efficiency + 0.02);
+  EXPECT_GT(L.stretch.efficiency, 0.7);
+  EXPECT_LT(L.even.solve_residual, 1e-10);
+}
+
+TEST(EvenLayout, ClosedSurfaceEfficiencyFromTheWrittenAtlas) {
+  // A closed sphere is punctured twice: the conformal map crowds the texels toward the two
+  // punctures. The even layout, measured from atlas.obj as written, must do far better.
+  auto dir = tempDir("even_sphere");
+  const std::string mesh = (dir / "sphere.obj").string();
+  {
+    const SourceMesh s = meshSphere(1.0, 4);
+    FILE* f = std::fopen(mesh.c_str(), "wb");
+    ASSERT_TRUE(f);
+    for (const auto& p : s.positions) std::fprintf(f, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+    for (const auto& t : s.triangles) std::fprintf(f, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    std::fclose(f);
+  }
+  double eff[2] = {0, 0};
+  int k = 0;
+  for (LayoutKind kind : {LayoutKind::Conformal, LayoutKind::Even}) {
+    const std::string out = (dir / layoutKindName(kind)).string();
+    Progress p(true);
+    const AtlasResult r = runAtlas(request(mesh, out, kind), p);
+    EXPECT_EQ(r.layout.kind, kind);
+    const SourceMesh w = readMesh(out + "/atlas.obj");
+    std::vector<std::array<Eigen::Vector2d, 3>> uv;
+    for (const auto& c : w.corner_uv) uv.push_back({c[0].cast<double>(), c[1].cast<double>(), c[2].cast<double>()});
+    const Measured m = measure(w.positions, w.triangles, uv, r.layout.width, r.layout.height);
+    EXPECT_EQ(m.flipped, 0);
+    EXPECT_NEAR(m.efficiency, r.layout.stretch.efficiency, 1e-4 * r.layout.stretch.efficiency);  // the report agrees
+    eff[k++] = m.efficiency;
+    std::printf("sphere %s: %dx%d, L2 %.4f, efficiency %.4f\n", layoutKindName(kind).c_str(), r.layout.width,
+                r.layout.height, m.l2, m.efficiency);
+  }
+  EXPECT_LT(eff[0], 0.5);
+  EXPECT_GT(eff[1], 0.7);
+}
+
+TEST(EvenLayout, DerivedUVsFollowTheLayoutMap) {
+  // layoutUV at a face's barycentric point is the interpolation of that face's exact UVs.
+  auto m = mapMesh(makePlanarThreeHoles(0.05));
+  AtlasOptions o;
+  o.size = 256;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  const auto f = *m.mesh.faces().begin();
+  Eigen::Vector2d expect = Eigen::Vector2d::Zero();
+  for (auto h : m.mesh.fh_range(f)) expect += L.uv_exact[size_t(h.idx())] / 3;
+  EXPECT_LT((layoutUV(m.mesh, L, f.idx(), Eigen::Vector3d::Constant(1.0 / 3)) - expect).norm(), 1e-15);
+}
+
+TEST(EvenLayout, PowerOfTwoSides) {
+  auto m = mapMesh(makePlanarThreeHoles(0.05));
+  AtlasOptions o;
+  o.size = 1000;
+  o.power_of_two = true;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  EXPECT_EQ(std::max(L.width, L.height), 512);
+  EXPECT_EQ(L.width & (L.width - 1), 0);
+  EXPECT_EQ(L.height & (L.height - 1), 0);
+  EXPECT_EQ(L.stretch.flipped, 0);
+}
+
+TEST(EvenLayout, BadLayoutIsExit2WithNoOutput) {
+  auto dir = tempDir("even_bad");
+  const std::string sample = std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj";
+  RunResult r = runCli("atlas " + sample + " -o " + (dir / "a").string() + " --layout stretchy");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--layout"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "a"));
+}
