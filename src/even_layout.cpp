@@ -359,14 +359,22 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       }
     }
     const auto t_fac = clk();
-    if (!factored) {
-      solver.factorize(P.K);
-      factored = true;
-    } else {
-      solver.refactorize(P.K);
-    }
+    // A proxy whose weights span too many orders of magnitude can lose positive
+    // definiteness in floating point: the iterate so far (flip-free) is then the result.
     double res = 0;
-    z = solver.solve(b, &res);
+    try {
+      if (!factored) solver.factorize(P.K);
+      else solver.refactorize(P.K);
+      factored = true;
+      z = solver.solve(b, &res);
+    } catch (const InternalError&) {
+      R.stopped_by_solver = true;
+      break;
+    }
+    if (!z.allFinite() || !(res < 1e-6)) {
+      R.stopped_by_solver = true;
+      break;
+    }
     R.solve_residual = std::max(R.solve_residual, res);
     for (int vi = 0; vi < P.nv; ++vi) {
       dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;

@@ -66,6 +66,7 @@ void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   auto t0 = std::chrono::steady_clock::now();
 #ifdef SLITMAP_HAVE_CHOLMOD
   auto& c = impl_->llt.cholmod();
+  c.print = 0;  // failures are reported by the exceptions below, not on stderr
   if (ordering_ == Ordering::Amd) { c.nmethods = 1; c.method[0].ordering = CHOLMOD_AMD; c.postorder = 1; }
   else if (ordering_ == Ordering::Metis) { c.nmethods = 1; c.method[0].ordering = CHOLMOD_METIS; c.postorder = 1; }
   impl_->llt.analyzePattern(A);

@@ -89,8 +89,10 @@ TEST(Atlas, FaceSampleRoundTripSeamAndCoverage) {
   AtlasResult r = atlas(sample("face_shell.obj"), (dir / "a").string(), 2048, 4.0, "color,checker");
   EXPECT_EQ(r.color_source, "texture");
   EXPECT_EQ(r.layout.width, 2048);
-  // Aspect follows the rectangle: width / height = 2 pi / -log rho.
-  EXPECT_NEAR(double(r.layout.width) / r.layout.height, 2 * M_PI / -r.map.map.log_rho, 0.01);
+  // Aspect: the even layout's own (chosen by its L2 stretch), texels square on average.
+  ASSERT_EQ(r.layout.kind, LayoutKind::Even) << r.layout.fallback;
+  EXPECT_NEAR(double(r.layout.width) / r.layout.height, r.layout.even.aspect, 0.01);
+  EXPECT_EQ(r.layout.stretch.flipped, 0);
   EXPECT_GE(r.bake.coverage, 0.99);
   EXPECT_LT(r.bake.coverage, 1.0);
   // Seamless wrap: first and last columns differ like neighbouring columns do.
@@ -310,10 +312,10 @@ TEST(Export, RoundTripRebakesTheSameAtlas) {
   // every texel centre lands on the centre of the same texel of the embedded atlas, so the
   // new atlas is identical (measured: max error 0). Allowed: 1/255 for float32 rounding.
   auto dir = tempDir("export_rt");
-  ASSERT_EQ(runCli("atlas " + sample("face_shell.obj") + " -o " + (dir / "a").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
+  ASSERT_EQ(runCli("atlas " + sample("face_shell.obj") + " -o " + (dir / "a").string() + " --size 512 --slit-gap 0 --samples 1 --pot --quiet").exit_code, 0);
   ASSERT_EQ(runCli("export " + sample("face_shell.obj") + " -o " + (dir / "m.glb").string() + " --size 512 --slit-gap 0 --samples 1 --quiet").exit_code, 0);
   expectValidGltf((dir / "m.glb").string());
-  RunResult again = runCli("atlas " + (dir / "m.glb").string() + " -o " + (dir / "b").string() + " --size 512 --slit-gap 0 --samples 1 --quiet");
+  RunResult again = runCli("atlas " + (dir / "m.glb").string() + " -o " + (dir / "b").string() + " --size 512 --slit-gap 0 --samples 1 --pot --quiet");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const ImageComparison c = compareImages((dir / "a" / "color.png").string(), (dir / "b" / "color.png").string(), 0.1);
   std::printf("GLB round trip: mean %.5f max %.4f psnr %.2f dB\n", c.mean_error, c.max_error, c.psnr);

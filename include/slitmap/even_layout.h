@@ -64,6 +64,7 @@ struct EvenLayoutResult {
   long flipped = 0;                 // triangles with non-positive area at the end
   long barrier_excluded_start = 0;  // triangles flipped or degenerate in the start
   double solve_residual = 0;        // largest relative residual of the global solves
+  bool stopped_by_solver = false;   // a global system could not be factorized or solved accurately
 };
 
 // Requires map to be the parallel slit map of mesh with loops = the mesh's boundary loops.

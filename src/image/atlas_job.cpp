@@ -140,14 +140,15 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"texture", R.texture_used},
                 {"files", R.files}};
   if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
-  if (L.even.iterations > 0)
+  if (L.kind == LayoutKind::Even || !L.fallback.empty())
     j["atlas"]["even"] = {{"flipped", L.even.flipped},
                           {"iterations", L.even.iterations},
                           {"energy", L.even.energy},
                           {"energy_start", num(L.even.energy_start)},
                           {"aspect", L.even.aspect},
                           {"start_faces_outside_barrier", L.even.barrier_excluded_start},
-                          {"solve_residual", L.even.solve_residual}};
+                          {"solve_residual", L.even.solve_residual},
+                          {"stopped_by_solver", L.even.stopped_by_solver}};
   return j;
 }
 
