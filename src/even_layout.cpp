@@ -5,10 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
-
 #include "slitmap/error.h"
 #include "slitmap/sparse_solver.h"
 
@@ -293,9 +289,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     trueOperators();
     const double Eit = energy(P, Dref, X, Y, a, in_barrier);
 
-    auto clk = [] { return std::chrono::steady_clock::now(); };
-    auto secs = [](auto a0, auto b0) { return std::chrono::duration<double>(b0 - a0).count(); };
-    const auto t_asm = clk();
     // Local step and assembly of the proxy's normal equations (targets: rotations, the
     // scale being in the reference operators).
     double* K = P.K.valuePtr();
@@ -358,7 +351,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         if (col[l] >= 0) b[col[l]] += rhs;
       }
     }
-    const auto t_fac = clk();
     // A proxy whose weights span too many orders of magnitude can lose positive
     // definiteness in floating point: the iterate so far (flip-free) is then the result.
     double res = 0;
@@ -380,7 +372,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
       dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
     }
-    const auto t_ls = clk();
     // Line search: below 0.8 of the first inversion, then halve until this iteration's
     // energy decreases.
     double s = std::min(1.0, 0.8 * maxStep(P, X, Y, dX, dY, a, in_barrier));
@@ -398,10 +389,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       }
     }
     R.iterations = it + 1;
-    if (std::getenv("SLITMAP_DEBUG_EVEN"))
-      std::fprintf(stderr, "even it %d: E %.6g -> %.6g step %.3g aspect %.4f outside %ld  asm %.3f fac+solve %.3f ls %.3f\n",
-                   it, Eit, Enew, s, a, long(std::count(in_barrier.begin(), in_barrier.end(), 0)),
-                   secs(t_asm, t_fac), secs(t_fac, t_ls), secs(t_ls, clk()));
     if (!moved) break;
     X.swap(Xt);
     Y.swap(Yt);

@@ -32,3 +32,9 @@ target_link_libraries(test_even_layout PRIVATE slitmap_image)
 add_test(NAME Samples.RegenerateIdentical
   COMMAND sh -c "rm -rf samples_check && $<TARGET_FILE:slitmap_samples> samples_check >/dev/null && diff -r samples_check ${CMAKE_SOURCE_DIR}/samples && echo samples identical"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The independent atlas measure of tools/bench_uv.sh (uv_stats.mjs) against hand-worked values.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME UvStats.HandWorkedValues COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_SOURCE_DIR}/tools/clients/uv_stats.test.mjs)
+endif()
