@@ -28,7 +28,7 @@ ExportResult runExport(const ExportRequest& request, Progress& progress);
 // A derived surface (quad remesh or cage limit surface) baked through the shared domain from
 // the atlas's source and written as glTF. kind: "quad" or "limit". Uses the map, source
 // texture and image size of `atlas`; the derived surface's own layout is the exact
-// conformal one (no slit gap). With also_write_dir, quad.obj or cage.obj + limit.obj too.
+// layout of `atlas` (even: its map at the slit coordinates; no slit gap). With also_write_dir, quad.obj or cage.obj + limit.obj too.
 struct DerivedSurfaceStats {
   long quads = 0, control_points = 0;
   double fitted_rms = 0, unfitted_rms = 0;

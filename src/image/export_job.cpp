@@ -160,7 +160,7 @@ ExportResult runExport(const ExportRequest& req, Progress& progress) {
     return R;
   }
   AtlasRequest areq = req.atlas;
-  areq.layout.slit_gap_px = 0;  // derived surfaces use the exact conformal layout
+  areq.layout.slit_gap_px = 0;  // derived surfaces use the exact layout (no slit gap)
   R.atlas = computeAtlas(areq, progress);
   R.gltf = exportDerivedSurface(req.surface, R.atlas, areq, req.quads, req.level, req.output, progress).gltf;
   return R;

@@ -175,7 +175,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   const int level = a.getInt("--level", 3);
   if (quads <= 0) throw InputError("run: --quads must be positive");
   // The derived surfaces need the map, the source texture and the image size of `r`; their
-  // own layout is the exact conformal one (no slit gap), built from their coordinates.
+  // own layout is the exact one (no slit gap) evaluated at their slit coordinates.
   const DerivedSurfaceStats lim = exportDerivedSurface("limit", r, req, quads, level,
                                                        (std::filesystem::path(out) / "model_limit.glb").string(), progress, out);
   QuadOptions qo;
