@@ -31,9 +31,11 @@
 // area-weighted squared lengths of the inverse Jacobian's columns), minimal at alpha =
 // sqrt(Q / P); with power_of_two the best power-of-two aspect is taken instead.
 //
-// Triangles that the conformal start leaves flipped or degenerate are not in the barrier:
-// they are pulled toward a rotation (an as-rigid-as-possible term) until they are positive,
-// then join it. The result reports how many stayed flipped (0 on every mesh measured).
+// Triangles that the conformal start leaves flipped are not in the barrier: they are pulled
+// toward a rotation (an as-rigid-as-possible term) until they are positive, then join it.
+// The result reports how many stayed flipped (on the corpus scans whose conformal map has
+// flips, all of them stayed: the atlas then falls back to the conformal layout). If a
+// global system cannot be factorized, the flip-free iterate reached so far is returned.
 #pragma once
 
 #include <Eigen/Core>
