@@ -35,8 +35,10 @@ struct Problem {
   std::vector<double> A;                  // surface areas
   double area = 0;
   std::vector<int> colX, colY;            // unknown per vertex, -1: held
+  std::vector<char> slit_vertex;          // on a slit (its V is the slit's one unknown)
   int n = 0;                              // unknowns
   std::vector<std::array<int, 36>> pos;   // value index of local pair (l, m), -1 if none
+  std::vector<std::vector<std::pair<int, int>>> vf;  // per vertex: (face, corner) around it
   Eigen::SparseMatrix<double> K;
 
   explicit Problem(const TriMesh& mesh) : M(mesh) {}
@@ -114,6 +116,85 @@ double maxStep(const Problem& P, const std::vector<double>& X, const std::vector
   return smax;
 }
 
+// Signed area (x2) of face f.
+double faceDet(const Problem& P, int f, const std::vector<double>& X, const std::vector<double>& Y, double a) {
+  const auto& v = P.fv[size_t(f)];
+  const auto& o = P.off[size_t(f)];
+  const double x0 = X[size_t(v[0])] + a * o[0], x1 = X[size_t(v[1])] + a * o[1], x2 = X[size_t(v[2])] + a * o[2];
+  const double y0 = Y[size_t(v[0])], y1 = Y[size_t(v[1])], y2 = Y[size_t(v[2])];
+  return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+}
+
+// Removes folds the start carries (faces outside the barrier) by guarded local Tutte steps
+// in the current layout, as untangleFolds does in the domain: a free interior vertex of a
+// non-positive face moves toward the uniform average of its neighbours (the step, or its
+// half or quarter) when that lowers the count of non-positive faces around it, or keeps
+// the count and raises their smallest signed area; the moved set grows by one ring every
+// 10 sweeps. Within a smooth layout a fold is local, so this succeeds where the crushed
+// conformal start did not. Returns the non-positive faces left.
+long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double>& Y, double a, int sweeps) {
+  std::vector<char> active(size_t(P.nv), 0);
+  auto bad = [&](int f) { return !(faceDet(P, f, X, Y, a) > 0); };
+  auto mark = [&] {
+    long n = 0;
+    for (int f = 0; f < P.nf; ++f)
+      if (bad(f)) {
+        ++n;
+        for (int c = 0; c < 3; ++c) active[size_t(P.fv[size_t(f)][size_t(c)])] = 1;
+      }
+    return n;
+  };
+  long left = mark();
+  for (int sweep = 0; sweep < sweeps && left > 0; ++sweep) {
+    if (sweep % 10 == 9) {  // grow by one ring
+      std::vector<char> grown = active;
+      for (int v = 0; v < P.nv; ++v)
+        if (active[size_t(v)])
+          for (auto [f, c] : P.vf[size_t(v)])
+            for (int k = 0; k < 3; ++k) grown[size_t(P.fv[size_t(f)][size_t(k)])] = 1;
+      active.swap(grown);
+    }
+    for (int v = 0; v < P.nv; ++v) {
+      if (!active[size_t(v)] || P.colX[size_t(v)] < 0 || P.colY[size_t(v)] < 0 || P.slit_vertex[size_t(v)]) continue;
+      double cx = 0, cy = 0, w = 0;
+      long nbad = 0;
+      double mindet = std::numeric_limits<double>::infinity();
+      for (auto [f, c] : P.vf[size_t(v)]) {
+        const double d = faceDet(P, f, X, Y, a);
+        nbad += d > 0 ? 0 : 1;
+        mindet = std::min(mindet, d);
+        const double oc = P.off[size_t(f)][size_t(c)];
+        for (int k = 0; k < 3; ++k) {
+          if (k == c) continue;
+          const int u = P.fv[size_t(f)][size_t(k)];
+          cx += X[size_t(u)] + a * (P.off[size_t(f)][size_t(k)] - oc);
+          cy += Y[size_t(u)];
+          w += 1;
+        }
+      }
+      if (w == 0) continue;
+      const double x0 = X[size_t(v)], y0 = Y[size_t(v)];
+      for (double step : {1.0, 0.5, 0.25}) {
+        X[size_t(v)] = x0 + step * (cx / w - x0);
+        Y[size_t(v)] = y0 + step * (cy / w - y0);
+        long nb = 0;
+        double md = std::numeric_limits<double>::infinity();
+        for (auto [f, c] : P.vf[size_t(v)]) {
+          const double d = faceDet(P, f, X, Y, a);
+          nb += d > 0 ? 0 : 1;
+          md = std::min(md, d);
+        }
+        if (nb < nbad || (nb == nbad && nb > 0 && md > mindet)) goto kept;
+      }
+      X[size_t(v)] = x0, Y[size_t(v)] = y0;
+    kept:;
+    }
+    left = 0;
+    for (int f = 0; f < P.nf; ++f) left += bad(f) ? 1 : 0;
+  }
+  return left;
+}
+
 void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops) {
   const TriMesh& M = P.M;
   P.nv = int(M.n_vertices());
@@ -148,6 +229,7 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
   // interior vertex and one V per slit; gamma_0 and gamma_1 are held at V = 0 and 1.
   P.colX.assign(size_t(P.nv), 0);
   P.colY.assign(size_t(P.nv), 0);
+  P.slit_vertex.assign(size_t(P.nv), 0);
   std::vector<int> loop_of(size_t(P.nv), -1);
   for (size_t k = 0; k < loops.size(); ++k)
     for (auto v : loops[k].vertices) loop_of[size_t(v.idx())] = int(k);
@@ -160,11 +242,15 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
     if (k < 0) P.colY[size_t(v)] = n++;
     else if (S.role[size_t(k)] != LoopRole::Slit) P.colY[size_t(v)] = -1;
     else {
+      P.slit_vertex[size_t(v)] = 1;
       if (slit_col[size_t(k)] < 0) slit_col[size_t(k)] = n++;
       P.colY[size_t(v)] = slit_col[size_t(k)];
     }
   }
   P.n = n;
+  P.vf.assign(size_t(P.nv), {});
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) P.vf[size_t(P.fv[size_t(f)][size_t(c)])].emplace_back(f, c);
   // The sparsity pattern (lower triangle) and, per face, where each local pair lands.
   auto colOf = [&](int f, int l) {
     const int v = P.fv[size_t(f)][size_t(l % 3)];
@@ -244,6 +330,10 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     return excluded;
   };
   R.barrier_excluded_start = updateBarrier();
+  if (R.barrier_excluded_start > 0) {
+    untangleLayout(P, X, Y, a, 60);
+    updateBarrier();
+  }
   // The operators D / t: the Jacobians in units of the target scale.
   std::vector<std::array<double, 6>> Dref(size_t(P.nf));
   auto trueOperators = [&] {
@@ -261,6 +351,22 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   Eigen::VectorXd b(P.n), z(P.n);
   std::vector<double> dX(size_t(P.nv)), dY(size_t(P.nv)), Xt(size_t(P.nv)), Yt(size_t(P.nv));
   int small_steps = 0;
+  // The energy is minimized, but the efficiency 1 / L2^2 is what the atlas is judged by
+  // and the two need not peak together: the iterate with the best efficiency is kept.
+  auto efficiency = [&] {
+    double l2 = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      double J[4];
+      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+      const double det = J[0] * J[3] - J[1] * J[2];
+      if (!(det > 0)) return 0.0;
+      l2 += P.A[size_t(f)] * 0.5 * (J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]) / (det * det);
+    }
+    return P.area * P.area / (l2 * a);  // (sum A)^2 / (sum A L2(T)^2 * image area)
+  };
+  std::vector<double> bestX = X, bestY = Y;
+  double best_eff = efficiency(), best_a = a, best_E = 0;
+  int best_it = 0;
   double E = R.energy_start;
   const int aspect_iterations = std::max(1, opt.max_iterations / 3);
   for (int it = 0; it < opt.max_iterations; ++it) {
@@ -392,16 +498,29 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     if (!moved) break;
     X.swap(Xt);
     Y.swap(Yt);
-    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) updateBarrier();  // faces that became positive join
+    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) {
+      // faces that became positive join; the others get local untangling in the better layout
+      untangleLayout(P, X, Y, a, 30);
+      updateBarrier();
+    }
     const double Etrue = trueEnergy(X, Y);
     const double decrease = (E - Etrue) / E;
     E = Etrue;
+    if (const double eff = efficiency(); eff > best_eff) {
+      best_eff = eff, best_a = a, best_E = E, best_it = it + 1;
+      bestX = X, bestY = Y;
+    }
     if (it >= aspect_iterations && decrease < opt.tolerance) {
       if (++small_steps >= 2) break;
     } else {
       small_steps = 0;
     }
   }
+  if (best_it > 0) {
+    X.swap(bestX), Y.swap(bestY);
+    a = best_a, E = best_E;
+  }
+  R.best_iteration = best_it;
   R.energy = E;
   R.aspect = a;
   R.uv.assign(M.n_halfedges(), Eigen::Vector2d::Zero());

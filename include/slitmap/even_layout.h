@@ -49,9 +49,9 @@
 namespace slitmap {
 
 struct EvenLayoutOptions {
-  double surface_scale = 3.0;  // k above
-  int max_iterations = 40;
-  double tolerance = 2e-3;     // stop when an iteration lowers E by less than this fraction (twice)
+  double surface_scale = 5.0;  // k above
+  int max_iterations = 60;
+  double tolerance = 5e-4;     // stop when an iteration lowers E by less than this fraction (twice)
   bool square = false;         // aspect fixed at 1
   bool power_of_two = false;   // aspect restricted to 2^j
   double aspect = 0;           // > 0: fixed aspect (width / height)
@@ -62,6 +62,7 @@ struct EvenLayoutResult {
   double aspect = 1;                // image width / height
   std::vector<double> level;        // per loop: its V (0 for gamma_0, 1 for gamma_1)
   int iterations = 0;
+  int best_iteration = 0;           // the iterate kept: the best texture efficiency (0: the start)
   double energy_start = 0, energy = 0;  // E above, at the conformal start and at the end
   long flipped = 0;                 // triangles with non-positive area at the end
   long barrier_excluded_start = 0;  // triangles flipped or degenerate in the start
