@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "slitmap/error.h"
 #include "slitmap/sparse_solver.h"
 
@@ -14,6 +17,10 @@ namespace {
 
 constexpr double kMaxWeight2 = 1e9;  // cap of w^2: keeps the global system's conditioning bounded
 constexpr double kPullWeight2 = 10;  // w^2 of the rigid pull on triangles outside the barrier
+constexpr double kHomotopyEnergy = 1e9;  // start energies above this are solved along the metric homotopy
+constexpr int kStageIterations = 8;      // iterations at most per intermediate stage
+constexpr double kStageScale = 3;        // largest change of a face's reference size per stage
+constexpr int kMaxStages = 12;
 
 // Closed-form singular values of a 2x2 matrix [[a, b], [c, d]]; s2 carries the sign of det.
 struct Svd2 {
@@ -61,8 +68,8 @@ inline void jacobian(const Problem& P, const std::array<double, 6>& D, int f, co
 // Symmetric Dirichlet per unit surface area of the Jacobians through the operators Dop (which
 // carry the reference scale); faces outside the barrier are pulled toward a rotation instead.
 // Infinite if a barrier face is not positive.
-double energy(const Problem& P, const std::vector<std::array<double, 6>>& Dop, const std::vector<double>& X,
-              const std::vector<double>& Y, double a, const std::vector<char>& in_barrier) {
+double energy(const Problem& P, const std::vector<std::array<double, 6>>& Dop, const std::vector<double>& Aop,
+              const std::vector<double>& X, const std::vector<double>& Y, double a, const std::vector<char>& in_barrier) {
   double e = 0;
   for (int f = 0; f < P.nf; ++f) {
     double J[4];
@@ -70,12 +77,14 @@ double energy(const Problem& P, const std::vector<std::array<double, 6>>& Dop, c
     const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
     if (in_barrier[size_t(f)]) {
       if (!(s.s2 > 0)) return std::numeric_limits<double>::infinity();
-      e += P.A[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
+      e += Aop[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
     } else {
-      e += P.A[size_t(f)] * kPullWeight2 * ((s.s1 - 1) * (s.s1 - 1) + (s.s2 - 1) * (s.s2 - 1));
+      e += Aop[size_t(f)] * kPullWeight2 * ((s.s1 - 1) * (s.s1 - 1) + (s.s2 - 1) * (s.s2 - 1));
     }
   }
-  return e / P.area;
+  double area = 0;
+  for (double x : Aop) area += x;
+  return e / area;
 }
 
 // Largest step s in (0, inf] along (dX, dY) before a barrier face's area reaches zero.
@@ -334,17 +343,57 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     untangleLayout(P, X, Y, a, 60);
     updateBarrier();
   }
-  // The operators D / t: the Jacobians in units of the target scale.
+  // Reference triangles: the surface triangle scaled by s_T = lambda_T^(1 - beta), lambda_T
+  // the conformal start's own scale (smoothed over vertices), so beta = 0 makes the start an
+  // isometry up to scale and beta = 1 is the surface itself. A start that the conformal map
+  // crushes (energy above kHomotopyEnergy, or folds) is solved along beta = 1/4, 1/2, 3/4,
+  // 1, each stage from the last: every stage asks only a factor lambda^(1/4) of each face,
+  // and the proxy's stiffness A_T s_T^2 |D / s_T|^2 stays that of the cotan Laplacian however
+  // crushed the face (a homotopy of the target metric, in the spirit of Liu et al. 2018,
+  // "Progressive parameterizations"). Operators Dref = D / (t s_T), weights Aref = A s_T^2.
+  std::vector<double> log_scale(size_t(P.nf), 0.0);
+  {
+    std::vector<double> lv(size_t(P.nv), 0.0), wv(size_t(P.nv), 0.0);
+    for (int f = 0; f < P.nf; ++f) {
+      const double d = 0.5 * faceDet(P, f, X, Y, a);
+      if (!(d > 0)) continue;
+      const double l = 0.5 * std::log(d / P.A[size_t(f)]);
+      for (int c = 0; c < 3; ++c) lv[size_t(P.fv[size_t(f)][size_t(c)])] += l, wv[size_t(P.fv[size_t(f)][size_t(c)])] += 1;
+    }
+    double mean = 0, n = 0;
+    for (int v = 0; v < P.nv; ++v)
+      if (wv[size_t(v)] > 0) lv[size_t(v)] /= wv[size_t(v)], mean += lv[size_t(v)], n += 1;
+    mean = n > 0 ? mean / n : 0;
+    for (int f = 0; f < P.nf; ++f) {
+      double l = 0, k = 0;
+      for (int c = 0; c < 3; ++c) {
+        const int v = P.fv[size_t(f)][size_t(c)];
+        if (wv[size_t(v)] > 0) l += lv[size_t(v)], k += 1;
+      }
+      log_scale[size_t(f)] = k > 0 ? l / k - mean : 0.0;
+    }
+  }
+  double beta = 1;
   std::vector<std::array<double, 6>> Dref(size_t(P.nf));
-  auto trueOperators = [&] {
-    for (int f = 0; f < P.nf; ++f)
-      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / t;
+  std::vector<double> Aref(P.A);
+  auto operators = [&] {
+    double area = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = beta < 1 ? std::exp((1 - beta) * log_scale[size_t(f)]) : 1.0;
+      Aref[size_t(f)] = P.A[size_t(f)] * sc * sc;
+      area += Aref[size_t(f)];
+    }
+    t = opt.surface_scale * std::sqrt(a / area);
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = std::sqrt(Aref[size_t(f)] / P.A[size_t(f)]);
+      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / (t * sc);
+    }
   };
-  auto trueEnergy = [&](const std::vector<double>& Xs, const std::vector<double>& Ys) {
-    trueOperators();
-    return energy(P, Dref, Xs, Ys, a, in_barrier);
+  auto energy_of_stage = [&] {
+    operators();
+    return energy(P, Dref, Aref, X, Y, a, in_barrier);
   };
-  R.energy_start = trueEnergy(X, Y);
+  R.energy_start = energy_of_stage();
 
   SpdSolver solver(Ordering::Amd);
   bool factored = false;
@@ -369,9 +418,28 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   int best_it = 0;
   double E = R.energy_start;
   const int aspect_iterations = std::max(1, opt.max_iterations / 3);
-  for (int it = 0; it < opt.max_iterations; ++it) {
+  const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
+  // Stages: as many as it takes for each to ask at most a factor kStageScale of a face's
+  // size (from the 1st to the 99th percentile of the start's scales), at most kMaxStages.
+  std::vector<double> stages{1.0};
+  if (homotopy) {
+    std::vector<double> ls = log_scale;
+    std::sort(ls.begin(), ls.end());
+    const double range = ls[ls.size() * 99 / 100] - ls[ls.size() / 100];
+    const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
+    stages.clear();
+    for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);
+  }
+  int total_iterations = 0;
+  for (double stage_beta : stages) {
+  beta = stage_beta;
+  const bool final_stage = beta == 1.0;
+  const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
+  E = energy_of_stage();
+  small_steps = 0;
+  for (int it = 0; it < stage_iterations; ++it) {
     // Aspect in closed form (only while every face is in the barrier: L2 is finite).
-    if (aspect_free && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0) {
+    if (aspect_free && final_stage && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0) {
       double Sx = 0, Sy = 0;
       for (int f = 0; f < P.nf; ++f) {
         double J[4];
@@ -380,7 +448,10 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         Sx += P.A[size_t(f)] * (J[0] * J[0] + J[1] * J[1]) / (det * det);
         Sy += P.A[size_t(f)] * (J[2] * J[2] + J[3] * J[3]) / (det * det);
       }
-      double alpha = std::sqrt(Sy / Sx);
+      // at most 2x per update and an aspect within [1/16, 16]: a layout still crushed in
+      // places would otherwise swing it by the crushed faces alone
+      double alpha = std::clamp(std::sqrt(Sy / Sx), 0.5, 2.0);
+      alpha = std::clamp(a * alpha, 1.0 / 16, 16.0) / a;
       if (opt.power_of_two) {
         const double lo = std::exp2(std::floor(std::log2(a * alpha))), hi = 2 * lo;
         auto g = [&](double al) { return al * Sx + Sy / al; };
@@ -389,11 +460,10 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       if (std::isfinite(alpha) && std::abs(alpha - 1) > 1e-3) {
         for (double& x : X) x *= alpha;
         a *= alpha;
-        t = target();
       }
     }
-    trueOperators();
-    const double Eit = energy(P, Dref, X, Y, a, in_barrier);
+    operators();
+    const double Eit = energy(P, Dref, Aref, X, Y, a, in_barrier);
 
     // Local step and assembly of the proxy's normal equations (targets: rotations, the
     // scale being in the reference operators).
@@ -424,7 +494,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       }
       const auto& v = P.fv[size_t(f)];
       const auto& o = P.off[size_t(f)];
-      const double Af = P.A[size_t(f)];
+      const double Af = Aref[size_t(f)];
       // D^T D (3 x 3) and D^T T_b (per row b of the target).
       double DtD[3][3], DtT[2][3];
       for (int i = 0; i < 3; ++i) {
@@ -488,13 +558,16 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         Xt[size_t(vi)] = X[size_t(vi)] + s * dX[size_t(vi)];
         Yt[size_t(vi)] = Y[size_t(vi)] + s * dY[size_t(vi)];
       }
-      Enew = energy(P, Dref, Xt, Yt, a, in_barrier);
+      Enew = energy(P, Dref, Aref, Xt, Yt, a, in_barrier);
       if (Enew < Eit) {
         moved = true;
         break;
       }
     }
-    R.iterations = it + 1;
+    R.iterations = ++total_iterations;
+    if (std::getenv("SLITMAP_DEBUG_EVEN"))
+      std::fprintf(stderr, "even beta %.2f it %d: E %.6g -> %.6g step %.3g aspect %.4f outside %ld\n", beta, it, Eit, Enew, s, a,
+                   long(std::count(in_barrier.begin(), in_barrier.end(), 0)));
     if (!moved) break;
     X.swap(Xt);
     Y.swap(Yt);
@@ -503,18 +576,19 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       untangleLayout(P, X, Y, a, 30);
       updateBarrier();
     }
-    const double Etrue = trueEnergy(X, Y);
-    const double decrease = (E - Etrue) / E;
-    E = Etrue;
+    const double Estage = energy_of_stage();
+    const double decrease = (E - Estage) / E;
+    E = Estage;
     if (const double eff = efficiency(); eff > best_eff) {
-      best_eff = eff, best_a = a, best_E = E, best_it = it + 1;
+      best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
       bestX = X, bestY = Y;
     }
-    if (it >= aspect_iterations && decrease < opt.tolerance) {
+    if ((!final_stage || it >= aspect_iterations) && decrease < opt.tolerance) {
       if (++small_steps >= 2) break;
     } else {
       small_steps = 0;
     }
+  }
   }
   if (best_it > 0) {
     X.swap(bestX), Y.swap(bestY);

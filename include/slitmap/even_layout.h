@@ -31,6 +31,17 @@
 // area-weighted squared lengths of the inverse Jacobian's columns), minimal at alpha =
 // sqrt(Q / P); with power_of_two the best power-of-two aspect is taken instead.
 //
+// Crushed starts: where the conformal map shrinks faces by many orders of magnitude (start
+// energy above 1e9, or folds), one SLIM run stalls: the barrier weights of crushed faces
+// would need 1e18 and more, beyond what a double-precision factorization can hold. Those
+// starts are solved along a homotopy of the target metric instead: stage j of J asks for
+// the surface triangle scaled by lambda_T^(1 - j/J), lambda_T the start's own (vertex-
+// smoothed) scale, so the start is an isometry up to scale at beta = 0 and each stage asks
+// at most a factor 3 of a face (J from the 1st-99th percentile range of lambda, at most 12;
+// up to 8 iterations per stage, then the surface itself). The proxy's stiffness A s^2 |D /
+// s|^2 is that of the cotan Laplacian however crushed the face (in the spirit of Liu et al.
+// 2018, "Progressive parameterizations", with a smooth reference instead of a per-face one).
+//
 // Triangles that the conformal start leaves flipped are not in the barrier: they are pulled
 // toward a rotation (an as-rigid-as-possible term) until they are positive, then join it.
 // The result reports how many stayed flipped (on the corpus scans whose conformal map has
