@@ -5,9 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include <cstdio>
-#include <cstdlib>
-
 #include "slitmap/error.h"
 #include "slitmap/sparse_solver.h"
 
@@ -134,13 +131,14 @@ double faceDet(const Problem& P, int f, const std::vector<double>& X, const std:
   return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
 }
 
-// Removes folds the start carries (faces outside the barrier) by guarded local Tutte steps
-// in the current layout, as untangleFolds does in the domain: a free interior vertex of a
+// Removes folds the start carries (faces outside the barrier) by guarded local moves in the
+// current layout, as untangleFolds does in the domain: a free interior vertex of a
 // non-positive face moves toward the uniform average of its neighbours (the step, or its
 // half or quarter) when that lowers the count of non-positive faces around it, or keeps
-// the count and raises their smallest signed area; the moved set grows by one ring every
-// 10 sweeps. Within a smooth layout a fold is local, so this succeeds where the crushed
-// conformal start did not. Returns the non-positive faces left.
+// the count and raises their smallest signed area; failing that, it climbs the smallest
+// signed area of its faces directly. The moved set grows by one ring every 10 sweeps.
+// Measured: beetle's 4 folds go to 2, lato000's 8 to 4; folds that need several vertices
+// to move together remain. Returns the non-positive faces left.
 long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double>& Y, double a, int sweeps) {
   std::vector<char> active(size_t(P.nv), 0);
   auto bad = [&](int f) { return !(faceDet(P, f, X, Y, a) > 0); };
@@ -196,6 +194,42 @@ long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double
         if (nb < nbad || (nb == nbad && nb > 0 && md > mindet)) goto kept;
       }
       X[size_t(v)] = x0, Y[size_t(v)] = y0;
+      if (nbad > 0) {
+        // Else raise the smallest signed area of its faces directly: each is linear in the
+        // vertex's position (gradient perpendicular to the opposite edge), so a few
+        // ascent steps on the minimum find the link's kernel when it is not empty.
+        auto minDet = [&](int* arg) {
+          double md = std::numeric_limits<double>::infinity();
+          for (size_t i = 0; i < P.vf[size_t(v)].size(); ++i) {
+            const double d = faceDet(P, P.vf[size_t(v)][i].first, X, Y, a);
+            if (d < md) md = d, *arg = int(i);
+          }
+          return md;
+        };
+        int arg = 0;
+        double md = minDet(&arg);
+        double h = std::sqrt(std::abs(cx / w - x0) * std::abs(cx / w - x0) + std::abs(cy / w - y0) * std::abs(cy / w - y0)) + 1e-12;
+        for (int step = 0; step < 40 && md <= 0 && h > 1e-14; ++step) {
+          const auto [f, c] = P.vf[size_t(v)][size_t(arg)];
+          const int i1 = P.fv[size_t(f)][size_t((c + 1) % 3)], i2 = P.fv[size_t(f)][size_t((c + 2) % 3)];
+          const double oc = P.off[size_t(f)][size_t(c)];
+          const double bx = X[size_t(i1)] + a * (P.off[size_t(f)][size_t((c + 1) % 3)] - oc), by = Y[size_t(i1)];
+          const double qx = X[size_t(i2)] + a * (P.off[size_t(f)][size_t((c + 2) % 3)] - oc), qy = Y[size_t(i2)];
+          double gx = by - qy, gy = qx - bx;
+          const double gn = std::hypot(gx, gy);
+          if (!(gn > 0)) break;
+          gx /= gn, gy /= gn;
+          const double px = X[size_t(v)], py = Y[size_t(v)];
+          X[size_t(v)] = px + h * gx, Y[size_t(v)] = py + h * gy;
+          int arg2 = 0;
+          const double md2 = minDet(&arg2);
+          if (md2 > md) md = md2, arg = arg2, h *= 1.5;
+          else X[size_t(v)] = px, Y[size_t(v)] = py, h *= 0.5;
+        }
+        long nb = 0;
+        for (auto [f, c] : P.vf[size_t(v)]) nb += faceDet(P, f, X, Y, a) > 0 ? 0 : 1;
+        if (nb > nbad) X[size_t(v)] = x0, Y[size_t(v)] = y0;
+      }
     kept:;
     }
     left = 0;
@@ -324,8 +358,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   }
 
   std::vector<char> in_barrier(size_t(P.nf), 0);
-  auto target = [&] { return opt.surface_scale * std::sqrt(a / P.area); };
-  double t = target();
+  double t = opt.surface_scale * std::sqrt(a / P.area);  // the target scale (operators() keeps it current)
   auto updateBarrier = [&] {
     long excluded = 0;
     for (int f = 0; f < P.nf; ++f) {
@@ -343,14 +376,10 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     untangleLayout(P, X, Y, a, 60);
     updateBarrier();
   }
-  // Reference triangles: the surface triangle scaled by s_T = lambda_T^(1 - beta), lambda_T
-  // the conformal start's own scale (smoothed over vertices), so beta = 0 makes the start an
-  // isometry up to scale and beta = 1 is the surface itself. A start that the conformal map
-  // crushes (energy above kHomotopyEnergy, or folds) is solved along beta = 1/4, 1/2, 3/4,
-  // 1, each stage from the last: every stage asks only a factor lambda^(1/4) of each face,
-  // and the proxy's stiffness A_T s_T^2 |D / s_T|^2 stays that of the cotan Laplacian however
-  // crushed the face (a homotopy of the target metric, in the spirit of Liu et al. 2018,
-  // "Progressive parameterizations"). Operators Dref = D / (t s_T), weights Aref = A s_T^2.
+  // Reference triangles (header, "crushed starts"): the surface triangle scaled by
+  // s_T = lambda_T^(1 - beta); log_scale holds log lambda_T, the start's own scale averaged
+  // over the face's vertices (so neighbouring references agree), relative to its mean.
+  // Operators Dref = D / (t s_T), weights Aref = A s_T^2, t the target scale of that metric.
   std::vector<double> log_scale(size_t(P.nf), 0.0);
   {
     std::vector<double> lv(size_t(P.nv), 0.0), wv(size_t(P.nv), 0.0);
@@ -565,9 +594,6 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       }
     }
     R.iterations = ++total_iterations;
-    if (std::getenv("SLITMAP_DEBUG_EVEN"))
-      std::fprintf(stderr, "even beta %.2f it %d: E %.6g -> %.6g step %.3g aspect %.4f outside %ld\n", beta, it, Eit, Enew, s, a,
-                   long(std::count(in_barrier.begin(), in_barrier.end(), 0)));
     if (!moved) break;
     X.swap(Xt);
     Y.swap(Yt);

@@ -182,3 +182,29 @@ TEST(EvenLayout, BadLayoutIsExit2WithNoOutput) {
   EXPECT_NE(r.err.find("--layout"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "a"));
 }
+
+TEST(EvenLayout, CorpusScansFromTheWrittenAtlas) {
+  // Efficiency recomputed from atlas.obj: a face scan solved directly, and the ogre, whose
+  // conformal start is crushed to 1e-9 efficiency, through the metric homotopy.
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  auto dir = tempDir("even_corpus");
+  struct Case {
+    const char* file;
+    double min_efficiency;
+  };
+  for (const Case c : {Case{"ict_face_head_derived.obj", 0.65}, Case{"ogre.obj", 0.3}}) {
+    const std::string out = (dir / std::to_string(std::hash<std::string>{}(c.file))).string();
+    Progress p(true);
+    const AtlasResult r = runAtlas(request(corpus(c.file), out, LayoutKind::Even), p);
+    ASSERT_EQ(r.layout.kind, LayoutKind::Even) << c.file << ": " << r.layout.fallback;
+    const SourceMesh w = readMesh(out + "/atlas.obj");
+    std::vector<std::array<Eigen::Vector2d, 3>> uv;
+    for (const auto& k : w.corner_uv) uv.push_back({k[0].cast<double>(), k[1].cast<double>(), k[2].cast<double>()});
+    const Measured m = measure(w.positions, w.triangles, uv, r.layout.width, r.layout.height);
+    std::printf("%s: %dx%d, L2 %.4f, efficiency %.4f, %d iterations\n", c.file, r.layout.width, r.layout.height, m.l2,
+                m.efficiency, r.layout.even.iterations);
+    EXPECT_EQ(m.flipped, 0) << c.file;
+    EXPECT_GE(m.efficiency, c.min_efficiency) << c.file;
+    EXPECT_EQ(r.bake.coverage, 1.0) << c.file;  // slit gap 0: the chart is gap-free
+  }
+}
