@@ -78,6 +78,7 @@ add_library(slitmap_core
   src/image.cpp
   src/uv_stretch.cpp
   src/even_layout.cpp
+  src/fold_untangle.cpp
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp
@@ -91,7 +92,7 @@ add_library(slitmap_core
 )
 set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(slitmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json slitmap_opensubdiv
+target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json slitmap_opensubdiv ${CMAKE_DL_LIBS}
                                    PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_core PRIVATE ${SLITMAP_WARNINGS})
 target_compile_definitions(slitmap_core PUBLIC _USE_MATH_DEFINES
@@ -111,7 +112,7 @@ target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # ---- Command-line tool (thin over the library) ----
-add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/commands.cpp)
+add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/commands.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})
 add_dependencies(slitmap slitmap_image)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "slitmap/error.h"
+#include "slitmap/fold_untangle.h"
 #include "slitmap/sparse_solver.h"
 
 namespace slitmap {
@@ -17,7 +18,7 @@ constexpr double kPullWeight2 = 10;  // w^2 of the rigid pull on triangles outsi
 constexpr double kHomotopyEnergy = 1e9;  // start energies above this are solved along the metric homotopy
 constexpr int kStageIterations = 8;      // iterations at most per intermediate stage
 constexpr double kStageScale = 3;        // largest change of a face's reference size per stage
-constexpr int kMaxStages = 12;
+constexpr int kMaxStages = 40;
 
 // Closed-form singular values of a 2x2 matrix [[a, b], [c, d]]; s2 carries the sign of det.
 struct Svd2 {
@@ -373,7 +374,23 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   };
   R.barrier_excluded_start = updateBarrier();
   if (R.barrier_excluded_start > 0) {
-    untangleLayout(P, X, Y, a, 60);
+    FoldMesh fm;
+    fm.tri = P.fv;
+    fm.x_offset.resize(size_t(P.nf));
+    for (int f = 0; f < P.nf; ++f)
+      for (int c = 0; c < 3; ++c) fm.x_offset[size_t(f)][size_t(c)] = a * P.off[size_t(f)][size_t(c)];
+    fm.grad_op = P.D;
+    fm.area = P.A;
+    fm.free_x.resize(size_t(P.nv));
+    fm.free_y.resize(size_t(P.nv));
+    for (int v = 0; v < P.nv; ++v) {
+      fm.free_x[size_t(v)] = P.colX[size_t(v)] >= 0;
+      fm.free_y[size_t(v)] = P.colY[size_t(v)] >= 0 && !P.slit_vertex[size_t(v)];
+    }
+    const UntangleResult u = untangleFolds2D(fm, X, Y);
+    R.start_folds_untangled = u.folds_before - u.folds_after;
+    R.untangle_iterations = u.lbfgs_iterations;
+    if (u.folds_after > 0) untangleLayout(P, X, Y, a, 60);
     updateBarrier();
   }
   // Reference triangles (header, "crushed starts"): the surface triangle scaled by
@@ -454,7 +471,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   if (homotopy) {
     std::vector<double> ls = log_scale;
     std::sort(ls.begin(), ls.end());
-    const double range = ls[ls.size() * 99 / 100] - ls[ls.size() / 100];
+    const double range = ls.back() - ls.front();
     const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
     stages.clear();
     for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);

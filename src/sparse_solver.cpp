@@ -1,6 +1,9 @@
 #include "slitmap/sparse_solver.h"
 
+#include <dlfcn.h>
+
 #include <chrono>
+#include <cstdlib>
 
 #include "slitmap/error.h"
 
@@ -42,7 +45,21 @@ struct SpdSolver::Impl {
 #endif
 };
 
-SpdSolver::SpdSolver(Ordering ordering) : impl_(new Impl), ordering_(ordering) {}
+namespace {
+// OpenBLAS on one thread unless the user chose (the CLI's single_thread_env.h says why:
+// speed on two cores, and products whose rounding does not depend on the core count).
+// Looked up at run time: the BLAS behind CHOLMOD is whichever the system's alternative is.
+void pinBlasThreads() {
+  static const bool done = [] {
+    if (!std::getenv("OPENBLAS_NUM_THREADS"))
+      if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(f)(1);
+    return true;
+  }();
+  (void)done;
+}
+}  // namespace
+
+SpdSolver::SpdSolver(Ordering ordering) : impl_(new Impl), ordering_(ordering) { pinBlasThreads(); }
 SpdSolver::~SpdSolver() = default;
 
 std::string SpdSolver::name() const {

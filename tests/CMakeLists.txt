@@ -25,6 +25,7 @@ slitmap_test(test_corpus)
 slitmap_test(test_quad)
 slitmap_test(test_atlas)
 target_link_libraries(test_atlas PRIVATE slitmap_image)
+slitmap_test(test_fold_untangle)
 slitmap_test(test_even_layout)
 target_link_libraries(test_even_layout PRIVATE slitmap_image)
 

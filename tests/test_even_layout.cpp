@@ -184,15 +184,18 @@ TEST(EvenLayout, BadLayoutIsExit2WithNoOutput) {
 }
 
 TEST(EvenLayout, CorpusScansFromTheWrittenAtlas) {
-  // Efficiency recomputed from atlas.obj: a face scan solved directly, and the ogre, whose
-  // conformal start is crushed to 1e-9 efficiency, through the metric homotopy.
+  // Efficiency recomputed from atlas.obj: a face scan solved directly, the ogre, whose
+  // conformal start is crushed to 1e-9 efficiency, through the metric homotopy, and two scans
+  // whose conformal map has flipped triangles (beetle 4, nefertiti 1), untangled first (they
+  // fell back to the conformal layout, efficiency 4e-5 and 2e-4, before the untangler).
   if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
   auto dir = tempDir("even_corpus");
   struct Case {
     const char* file;
     double min_efficiency;
   };
-  for (const Case c : {Case{"ict_face_head_derived.obj", 0.65}, Case{"ogre.obj", 0.3}}) {
+  for (const Case c : {Case{"ict_face_head_derived.obj", 0.65}, Case{"ogre.obj", 0.3}, Case{"beetle.off", 0.6},
+                       Case{"nefertiti_textured.glb", 0.8}}) {
     const std::string out = (dir / std::to_string(std::hash<std::string>{}(c.file))).string();
     Progress p(true);
     const AtlasResult r = runAtlas(request(corpus(c.file), out, LayoutKind::Even), p);

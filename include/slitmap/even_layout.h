@@ -37,16 +37,19 @@
 // starts are solved along a homotopy of the target metric instead: stage j of J asks for
 // the surface triangle scaled by lambda_T^(1 - j/J), lambda_T the start's own (vertex-
 // smoothed) scale, so the start is an isometry up to scale at beta = 0 and each stage asks
-// at most a factor 3 of a face (J from the 1st-99th percentile range of lambda, at most 12;
+// at most a factor 3 of a face (J from the whole range of lambda, at most 40;
 // up to 8 iterations per stage, then the surface itself). The proxy's stiffness A s^2 |D /
 // s|^2 is that of the cotan Laplacian however crushed the face (in the spirit of Liu et al.
 // 2018, "Progressive parameterizations", with a smooth reference instead of a per-face one).
 //
-// Triangles that the conformal start leaves flipped are not in the barrier: they are pulled
-// toward a rotation (an as-rigid-as-possible term) until they are positive, then join it.
-// The result reports how many stayed flipped (on the corpus scans whose conformal map has
-// flips, all of them stayed: the atlas then falls back to the conformal layout). If a
-// global system cannot be factorized, the flip-free iterate reached so far is returned.
+// Triangles that the conformal start leaves flipped, or collapsed against their neighbours,
+// are first untangled (fold_untangle.h: Garanzha et al.'s regularized Winslow functional on
+// their neighbourhood, boundary vertices sliding along their levels). Measured on the corpus:
+// beetle 4, lato000 8, nefertiti 1, ycb_scissors 11, fertility 5 start folds, all removed
+// (these atlases fell back to the conformal layout before). Faces still flipped are not in
+// the barrier: they are pulled toward a rotation until they are positive, then join it; the
+// atlas falls back to the conformal layout if any stays flipped. If a global system cannot
+// be factorized, the flip-free iterate reached so far is returned.
 #pragma once
 
 #include <Eigen/Core>
@@ -77,6 +80,8 @@ struct EvenLayoutResult {
   double energy_start = 0, energy = 0;  // E above, at the conformal start and at the end
   long flipped = 0;                 // triangles with non-positive area at the end
   long barrier_excluded_start = 0;  // triangles flipped or degenerate in the start
+  long start_folds_untangled = 0;   // of those, removed by the fold untangler (fold_untangle.h)
+  long untangle_iterations = 0;     // its L-BFGS iterations
   double solve_residual = 0;        // largest relative residual of the global solves
   bool stopped_by_solver = false;   // a global system could not be factorized or solved accurately
 };

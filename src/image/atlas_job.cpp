@@ -148,6 +148,8 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                           {"energy_start", num(L.even.energy_start)},
                           {"aspect", L.even.aspect},
                           {"start_faces_outside_barrier", L.even.barrier_excluded_start},
+                          {"start_folds_untangled", L.even.start_folds_untangled},
+                          {"untangle_iterations", L.even.untangle_iterations},
                           {"solve_residual", L.even.solve_residual},
                           {"stopped_by_solver", L.even.stopped_by_solver}};
   return j;
