@@ -373,7 +373,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     return excluded;
   };
   R.barrier_excluded_start = updateBarrier();
-  if (R.barrier_excluded_start > 0) {
+  {  // folds and slivers of the start (fold_untangle.h)
     FoldMesh fm;
     fm.tri = P.fv;
     fm.x_offset.resize(size_t(P.nf));
@@ -389,6 +389,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     }
     const UntangleResult u = untangleFolds2D(fm, X, Y);
     R.start_folds_untangled = u.folds_before - u.folds_after;
+    R.start_slivers_untangled = u.slivers_before - u.slivers_after;
     R.untangle_iterations = u.lbfgs_iterations;
     if (u.folds_after > 0) untangleLayout(P, X, Y, a, 60);
     updateBarrier();

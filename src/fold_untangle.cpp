@@ -274,27 +274,33 @@ void tutte(const FoldMesh& m, const std::vector<std::vector<int>>& vf, const std
   }
 }
 
-// Folded faces (det <= 0) and slivers: det below kSliver of the mean |det| of the faces that
-// share a vertex with it. A smoothly crushed map (a conformal map's tubes) has no slivers, its
-// neighbours being as small; a face collapsed against normal neighbours is one, and it would
-// stop any flip-free descent that starts from it at once.
+// Folded faces (det <= 0) and slivers: det / area below kSliver of the largest det / area
+// within two rings of the face. A smoothly crushed map (a conformal map's tubes) has no
+// slivers, its neighbours being about as small; a face (or a cluster of them) collapsed
+// against normal faces nearby is one, and it would stop any flip-free descent at once.
 constexpr double kSliver = 1e-8;
 
 std::vector<int> badFaces(const FoldMesh& m, const std::vector<std::vector<int>>& vf, const std::vector<double>& X,
                           const std::vector<double>& Y, long* folds) {
-  std::vector<double> det(m.tri.size());
-  for (size_t f = 0; f < m.tri.size(); ++f) det[f] = foldDet(m, int(f), X, Y);
+  const size_t nf = m.tri.size(), nv = vf.size();
+  std::vector<double> ratio(nf);
+  for (size_t f = 0; f < nf; ++f) ratio[f] = foldDet(m, int(f), X, Y) / m.area[f];
+  std::vector<double> near(nv, 0.0), near2(nv, 0.0);  // largest ratio within one, two rings
+  for (size_t v = 0; v < nv; ++v)
+    for (int f : vf[v]) near[v] = std::max(near[v], std::abs(ratio[size_t(f)]));
+  for (size_t v = 0; v < nv; ++v)
+    for (int f : vf[v])
+      for (int u : m.tri[size_t(f)]) near2[v] = std::max(near2[v], near[size_t(u)]);
   std::vector<int> bad;
   *folds = 0;
-  for (size_t f = 0; f < m.tri.size(); ++f) {
-    if (!(det[f] > 0)) {
+  for (size_t f = 0; f < nf; ++f) {
+    if (!(ratio[f] > 0)) {
       bad.push_back(int(f)), ++*folds;
       continue;
     }
-    double sum = 0, n = 0;
-    for (int v : m.tri[f])
-      for (int g : vf[size_t(v)]) sum += std::abs(det[size_t(g)]), n += 1;
-    if (det[f] < kSliver * sum / n) bad.push_back(int(f));
+    double ring = 0;
+    for (int v : m.tri[f]) ring = std::max(ring, near2[size_t(v)]);
+    if (ratio[f] < kSliver * ring) bad.push_back(int(f));
   }
   return bad;
 }
@@ -335,6 +341,7 @@ UntangleResult untangleFolds2D(const FoldMesh& m, std::vector<double>& X, std::v
   long folds_now = 0;
   std::vector<int> bad = badFaces(m, vf, X, Y, &folds_now);
   res.folds_before = res.folds_after = folds_now;
+  res.slivers_before = res.slivers_after = long(bad.size()) - folds_now;
   if (bad.empty()) return res;
   for (int rings = std::max(1, opt.first_rings); !bad.empty() && rings <= opt.max_rings; rings *= 2) {
     ++res.rounds;
@@ -376,6 +383,7 @@ UntangleResult untangleFolds2D(const FoldMesh& m, std::vector<double>& X, std::v
     bad = badFaces(m, vf, X, Y, &folds_now);
   }
   res.folds_after = folds_now;
+  res.slivers_after = long(bad.size()) - folds_now;
   return res;
 }
 

@@ -81,6 +81,7 @@ struct EvenLayoutResult {
   long flipped = 0;                 // triangles with non-positive area at the end
   long barrier_excluded_start = 0;  // triangles flipped or degenerate in the start
   long start_folds_untangled = 0;   // of those, removed by the fold untangler (fold_untangle.h)
+  long start_slivers_untangled = 0; // faces collapsed against their neighbours, spread out by it
   long untangle_iterations = 0;     // its L-BFGS iterations
   double solve_residual = 0;        // largest relative residual of the global solves
   bool stopped_by_solver = false;   // a global system could not be factorized or solved accurately

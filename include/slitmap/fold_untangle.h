@@ -46,7 +46,8 @@ struct UntangleOptions {
 };
 
 struct UntangleResult {
-  long folds_before = 0, folds_after = 0;  // triangles with det <= 0
+  long folds_before = 0, folds_after = 0;      // triangles with det <= 0
+  long slivers_before = 0, slivers_after = 0;  // det / area below 1e-8 of the largest within two rings
   int rounds = 0;                          // neighbourhood sizes tried
   long lbfgs_iterations = 0;
   long region_faces = 0;                   // faces of the last neighbourhood
@@ -55,7 +56,7 @@ struct UntangleResult {
 // Signed area (x2) of face f of the map X, Y.
 double foldDet(const FoldMesh& m, int f, const std::vector<double>& X, const std::vector<double>& Y);
 
-// Untangles X, Y in place (see above). Deterministic. Faces with det <= 0 that no free
+// Untangles X, Y in place (see above), slivers included. Deterministic. Faces with det <= 0 that no free
 // vertex touches within max_rings stay folded (reported in folds_after).
 UntangleResult untangleFolds2D(const FoldMesh& m, std::vector<double>& X, std::vector<double>& Y,
                                const UntangleOptions& opt = {});

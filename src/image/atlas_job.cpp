@@ -149,6 +149,7 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                           {"aspect", L.even.aspect},
                           {"start_faces_outside_barrier", L.even.barrier_excluded_start},
                           {"start_folds_untangled", L.even.start_folds_untangled},
+                          {"start_slivers_untangled", L.even.start_slivers_untangled},
                           {"untangle_iterations", L.even.untangle_iterations},
                           {"solve_residual", L.even.solve_residual},
                           {"stopped_by_solver", L.even.stopped_by_solver}};
