@@ -147,3 +147,22 @@ TEST(FoldUntangle, AFoldWithoutFreeVerticesIsReportedAndLeftAlone) {
   EXPECT_EQ(g.X, bx);
   EXPECT_EQ(g.Y, by);
 }
+
+TEST(FoldUntangle, SliversCollapsedAgainstNormalNeighboursAreSpreadOut) {
+  Grid g(12);
+  // a 3 x 3 block shrunk by 1e-12 about its centre: every face positive, some 1e-24 of the
+  // others' area (a smooth crush would shrink the neighbours too)
+  const double cx = 6.0 / 12, cy = 6.0 / 12;
+  for (int j = 5; j <= 7; ++j)
+    for (int i = 5; i <= 7; ++i) {
+      const int v = g.id(i, j);
+      g.X[size_t(v)] = cx + 1e-12 * (g.X[size_t(v)] - cx);
+      g.Y[size_t(v)] = cy + 1e-12 * (g.Y[size_t(v)] - cy);
+    }
+  ASSERT_EQ(g.folds(), 0);
+  const UntangleResult r = untangleFolds2D(g.m, g.X, g.Y);
+  EXPECT_GT(r.slivers_before, 0);
+  EXPECT_EQ(r.slivers_after, 0);
+  EXPECT_EQ(r.folds_after, 0);
+  EXPECT_GT(g.minDetRatio(), 1e-3);
+}
