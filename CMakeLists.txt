@@ -118,7 +118,7 @@ add_dependencies(slitmap slitmap_image)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})
 
 # ---- Benchmark and sample generator ----
-add_executable(slitmap_bench tools/bench_map.cpp)
+add_executable(slitmap_bench tools/bench_map.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench PRIVATE slitmap_core)
 target_compile_options(slitmap_bench PRIVATE ${SLITMAP_WARNINGS})
 if(SLITMAP_HAVE_CHOLMOD)
@@ -127,7 +127,7 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_bench PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
-add_executable(slitmap_bench_atlas tools/bench_atlas.cpp)
+add_executable(slitmap_bench_atlas tools/bench_atlas.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench_atlas PRIVATE slitmap_image)
 target_compile_options(slitmap_bench_atlas PRIVATE ${SLITMAP_WARNINGS})
 

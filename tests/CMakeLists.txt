@@ -4,7 +4,7 @@ include(GoogleTest)
 set(SLITMAP_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes")
 
 function(slitmap_test name)
-  add_executable(${name} ${name}.cpp)
+  add_executable(${name} ${name}.cpp ${CMAKE_SOURCE_DIR}/src/cli/single_thread_env.cpp)
   target_link_libraries(${name} PRIVATE slitmap_core GTest::gtest_main TinyGLTF::TinyGLTF)
   target_compile_options(${name} PRIVATE ${SLITMAP_WARNINGS})
   target_compile_definitions(${name} PRIVATE

@@ -13,7 +13,6 @@
 
 #include "commands.h"
 #include "guard.h"
-#include "single_thread_env.h"
 #include "slitmap/error.h"
 
 namespace {
@@ -60,7 +59,6 @@ int runImageCommand(const std::string& cmd, const std::vector<std::string>& args
 }  // namespace
 
 int main(int argc, char** argv) {
-  slitmap::pinNumericThreads(argv);
   // Keep freed memory in the heap: large meshes allocate and free many big arrays, and
   // returning each to the kernel costs a page fault per page when the next one is made
   // (measured: -10% wall time on a 1M-triangle map).

@@ -1,21 +1,19 @@
-// Runs the numeric libraries on one thread.
+// Runs CHOLMOD's OpenMP regions on the calling thread (linked into each executable).
 //
-// Why: Debian's CHOLMOD opens an OpenMP team of 4 threads (a num_threads clause compiled in)
-// for many small loops of every supernodal factorization, and OpenBLAS (pthread build) starts
-// one thread per core; on this project's 2-core machines they spin and yield against each
-// other. Measured on meshlab_rangemap_lato000 (even layout, 145 factorizations of 88k
-// unknowns): 60.6 s with the libraries' defaults, 38.6 s with one thread each. OpenBLAS's
-// thread count also changes the rounding of its products, so the output would depend on the
-// machine's core count; with one thread it does not.
+// Why: Debian's CHOLMOD 3 opens an OpenMP parallel region (a num_threads(4) clause compiled
+// in) for many small loops of every supernode of every factorization. Each region costs
+// libgomp a team start and futex system calls, expensive on this project's 2-core VMs
+// (measured: 4.9 million futex calls in one even layout of a 250k-triangle sheet, a quarter
+// of its time in the kernel and libgomp), and with OMP_THREAD_LIMIT=1 too. "Threads bring
+// nothing on 2 cores" (../shared/DEPS.md); on more cores the loops are memory-bound
+// scatters. OpenBLAS is set to one thread in sparse_solver.cpp for the same reason and so
+// that the rounding of its products does not depend on the core count.
 //
-// How: libgomp reads OMP_THREAD_LIMIT and OpenBLAS reads OPENBLAS_NUM_THREADS in their
-// constructors, before main() (glibc resets the environment a .preinit_array entry would
-// set), and OMP_THREAD_LIMIT has no run-time API: so the CLI sets both and executes itself
-// once more (about 20 ms). Values the user set are kept; nothing happens when both are set.
+// How: this definition of libgomp's entry point GOMP_parallel (GCC's ABI since 4.9:
+// GOMP_parallel(fn, data, num_threads, flags) runs fn(data) on a team) comes first in the
+// dynamic symbol lookup (the executable precedes its libraries), so CHOLMOD's regions run
+// fn(data) once on the calling thread; the outlined loops then see omp_get_num_threads() ==
+// 1 and omp_get_thread_num() == 0 and cover their whole range, which is what OpenMP
+// defines for a team of one. CHOLMOD imports only GOMP_parallel, omp_get_num_threads and
+// omp_get_thread_num (nm -D libcholmod.so.3), so no other libgomp entry is needed.
 #pragma once
-
-namespace slitmap {
-
-void pinNumericThreads(char** argv);
-
-}  // namespace slitmap
