@@ -20,8 +20,10 @@ namespace fs = std::filesystem;
 namespace {
 
 AtlasResult atlas(const std::string& mesh, const std::string& out, int size, double gap, const std::string& bakes = "color",
-                  const std::string& texture = "", bool flip = false, int threads = 2) {
+                  const std::string& texture = "", bool flip = false, int threads = 2,
+                  LayoutKind layout = LayoutKind::Even) {
   AtlasRequest req;
+  req.layout.layout = layout;
   req.texture = texture;
   req.texture_flip_v = flip;
   req.bake.threads = threads;
@@ -188,22 +190,29 @@ TEST(Atlas, BadInputs) {
 
 TEST(Atlas, CorpusTexturedScansRoundTrip) {
   if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
-  // min_psnr: 32 dB (the bar) except ycb_scissors, whose genus-3 cut leaves parts of
-  // the surface exponentially small in the slit domain for every choice of outer and inner
-  // loop (about 1000 triangles below 1e-12 of the mean image area): measured 23.3 dB, a
-  // documented limitation, guarded here against regression.
-  struct C { const char* mesh; const char* texture; bool flip; double min_psnr; };
+  // 40 dB on every textured scan, and never below the conformal layout's. ycb_scissors, whose
+  // genus-3 cuts leave parts of the surface exponentially small in the slit domain, measured
+  // 23.3 dB with the conformal layout; the even layout (start folds untangled) gives 46.9 dB.
+  struct C { const char* mesh; const char* texture; bool flip; };
   // LeePerrySmith's glb references no image: its jpg is given, sampled at (u, 1 - v) (MANIFEST).
-  for (const C& c : {C{"ycb_banana/textured_simple_reoriented.obj", "", false, 32.0},
-                     C{"ycb_scissors/textured_simple_reoriented.obj", "", false, 22.5},
-                     C{"nefertiti_textured.glb", "", false, 32.0}, C{"leeperrysmith.glb", "leeperrysmith_Map-COL.jpg", true, 32.0}}) {
+  for (const C& c : {C{"ycb_banana/textured_simple_reoriented.obj", "", false},
+                     C{"ycb_scissors/textured_simple_reoriented.obj", "", false},
+                     C{"nefertiti_textured.glb", "", false}, C{"leeperrysmith.glb", "leeperrysmith_Map-COL.jpg", true}}) {
     const char* f = c.mesh;
     auto dir = tempDir("atlas_corpus");
-    AtlasResult r = atlas(corpus(f), (dir / "a").string(), 2048, 4.0, "color", *c.texture ? corpus(c.texture) : "", c.flip);
-    ASSERT_EQ(r.color_source, "texture") << f;
-    const double psnr = roundTripPsnr(r, (dir / "a" / "color.png").string(), c.flip);
-    std::printf("%s: %dx%d coverage %.4f round-trip PSNR %.2f dB\n", f, r.layout.width, r.layout.height, r.bake.coverage, psnr);
-    EXPECT_GE(psnr, c.min_psnr) << f;
+    double psnr[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const LayoutKind kind = k == 0 ? LayoutKind::Even : LayoutKind::Conformal;
+      AtlasResult r = atlas(corpus(f), (dir / "a").string(), 2048, 4.0, "color", *c.texture ? corpus(c.texture) : "", c.flip,
+                            2, kind);
+      ASSERT_EQ(r.color_source, "texture") << f;
+      ASSERT_EQ(r.layout.kind, kind) << f << ": " << r.layout.fallback;
+      psnr[k] = roundTripPsnr(r, (dir / "a" / "color.png").string(), c.flip);
+      std::printf("%s (%s): %dx%d coverage %.4f round-trip PSNR %.2f dB\n", f, k == 0 ? "even" : "conformal", r.layout.width,
+                  r.layout.height, r.bake.coverage, psnr[k]);
+    }
+    EXPECT_GE(psnr[0], 40.0) << f;
+    EXPECT_GE(psnr[0], psnr[1]) << f;
   }
 }
 
