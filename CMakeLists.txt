@@ -79,6 +79,7 @@ add_library(slitmap_core
   src/uv_stretch.cpp
   src/even_layout.cpp
   src/fold_untangle.cpp
+  src/file_refs.cpp
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp

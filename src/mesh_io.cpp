@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "slitmap/error.h"
+#include "slitmap/file_refs.h"
 
 namespace fs = std::filesystem;
 
@@ -334,7 +335,7 @@ std::map<std::string, std::string> readMtlTextures(const fs::path& file) {
 }
 }  // namespace obj
 
-void readObj(const std::string& path, SoupImporter& soup) {
+void readObj(const std::string& path, SoupImporter& soup, bool allow_external) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
   in.seekg(0);
@@ -429,7 +430,7 @@ void readObj(const std::string& path, SoupImporter& soup) {
       p = obj::skipSpace(p, eol);
       const std::string name(p, size_t(obj::tokenEnd(p, eol) - p));
       if (!name.empty())
-        for (const auto& [m, t] : obj::readMtlTextures(fs::path(path).parent_path() / name)) material_texture[m] = t;
+        for (const auto& [m, t] : obj::readMtlTextures(resolveFileReference(path, name, allow_external))) material_texture[m] = t;
     } else if (key == "usemtl") {
       p = obj::skipSpace(p, eol);
       const std::string name(p, size_t(obj::tokenEnd(p, eol) - p));
@@ -638,9 +639,10 @@ void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out)
     out.notes.push_back("faces read from a PLY 'tristrips' element");
 }
 
-void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out);
+void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out,
+                bool allow_external);
 
-void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out) {
+void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
   if (ext == "ply") {
     std::ifstream in(path, std::ios::binary);
     PlyHeader h = readPlyHeader(in, path);
@@ -651,8 +653,8 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
   }
   SoupImporter soup;
   if (ext == "obj") {
-    readObj(path, soup);
-    finishSoup(path, ext, true, soup, out);
+    readObj(path, soup, allow_external);
+    finishSoup(path, ext, true, soup, out, allow_external);
     return;
   }
   if (const long line = findNonFiniteToken(path, ext))
@@ -673,12 +675,13 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
     ok = false;
   }
   std::cerr.rdbuf(old);
-  finishSoup(path, ext, ok, soup, out);
+  finishSoup(path, ext, ok, soup, out, allow_external);
 }
 
 // What every soup reader shares: errors, fan triangulation with per-corner UVs, colours,
 // the base-colour texture.
-void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out) {
+void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out,
+                bool allow_external) {
   if (!ok && soup.points.empty())
     throw InputError(fileMessage(path, "cannot parse " + ext + " file (malformed or truncated)"));
   if (ext == "ply" && soup.polygons.empty() && plyHasElement(path, "tristrips")) {
@@ -713,9 +716,7 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
     int id = soup.textures.begin()->first;
     for (int t : soup.polygon_texindex)
       if (t >= 0 && soup.textures.count(t)) { id = t; break; }
-    fs::path tex = soup.textures[id];
-    if (tex.is_relative()) tex = fs::path(path).parent_path() / tex;
-    out.base_color.path = tex.lexically_normal().string();
+    out.base_color.path = resolveFileReference(path, soup.textures[id], allow_external);
     if (soup.textures.size() > 1)
       out.notes.push_back("file references " + std::to_string(soup.textures.size()) +
                           " textures; only the first used one is the base colour");
@@ -793,13 +794,65 @@ Eigen::Matrix4d nodeMatrix(const tinygltf::Node& n) {
   return T * R * S;
 }
 
-void readGltf(const std::string& path, const std::string& ext, SourceMesh& out) {
+// tinygltf's file access for external buffers and images, confined (file_refs.h): it looks a
+// URI up as JoinPath(base folder, uri), then as "./uri" (the working directory: never here);
+// a reference that leaves the input's folder is recorded and not opened.
+struct GltfFiles {
+  std::string input, prefix;  // prefix: the base folder tinygltf joins, with its separator
+  bool allow = false;
+  std::string refused;        // the first refusal's message
+  bool resolve(const std::string& p, std::string& real) {
+    std::string ref;
+    if (prefix.empty()) ref = p;
+    else if (p.compare(0, prefix.size(), prefix) == 0) ref = p.substr(prefix.size());
+    else return false;  // the working-directory search path
+    try {
+      real = resolveFileReference(input, ref, allow);
+      return true;
+    } catch (const InputError& e) {
+      if (refused.empty()) refused = e.what();
+      return false;
+    }
+  }
+};
+bool gltfFileExists(const std::string& p, void* u) {
+  std::string real;
+  std::error_code ec;
+  return static_cast<GltfFiles*>(u)->resolve(p, real) && fs::is_regular_file(real, ec);
+}
+std::string gltfExpandPath(const std::string& p, void*) { return p; }  // no shell-style expansion
+bool gltfReadFile(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* u) {
+  std::string real;
+  if (!static_cast<GltfFiles*>(u)->resolve(p, real)) {
+    if (err) *err = "not read";
+    return false;
+  }
+  std::ifstream in(real, std::ios::binary | std::ios::ate);
+  if (!in) {
+    if (err) *err = "cannot open";
+    return false;
+  }
+  const std::streamoff n = in.tellg();
+  if (n < 0) return false;
+  out->resize(size_t(n));
+  in.seekg(0);
+  return bool(in.read(reinterpret_cast<char*>(out->data()), n));
+}
+bool gltfWriteFile(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+
+void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepEncodedImage, nullptr);
+  GltfFiles files;
+  files.input = path;
+  files.allow = allow_external;
+  if (const size_t cut = path.find_last_of("/\\"); cut != std::string::npos) files.prefix = path.substr(0, cut) + "/";
+  loader.SetFsCallbacks({gltfFileExists, gltfExpandPath, gltfReadFile, gltfWriteFile, &files});
   std::string err, warn;
   bool ok = ext == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!files.refused.empty()) throw InputError(files.refused);
   if (!ok) {
     std::string msg = err.empty() ? "cannot parse glTF file" : err;
     msg.erase(std::remove(msg.begin(), msg.end(), '\n'), msg.end());
@@ -927,13 +980,13 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out) 
     out.base_color.bytes = img.image;
     out.base_color.mime = img.mimeType;
     if (!img.uri.empty() && img.uri.rfind("data:", 0) != 0)
-      out.base_color.path = (fs::path(path).parent_path() / img.uri).lexically_normal().string();
+      out.base_color.path = resolveFileReference(path, img.uri, allow_external);
   }
 }
 
 }  // namespace
 
-SourceMesh readMesh(const std::string& path) {
+SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(fileMessage(path, "no such file"));
   if (fs::is_directory(path, ec)) throw InputError(fileMessage(path, "is a directory, not a mesh file"));
@@ -950,8 +1003,8 @@ SourceMesh readMesh(const std::string& path) {
   SourceMesh out;
   out.path = path;
   out.format = ext;
-  if (ext == "gltf" || ext == "glb") readGltf(path, ext, out);
-  else readWithOpenMesh(path, ext, out);
+  if (ext == "gltf" || ext == "glb") readGltf(path, ext, out, opt.allow_external_files);
+  else readWithOpenMesh(path, ext, out, opt.allow_external_files);
 
   if (out.positions.empty()) throw InputError(fileMessage(path, "mesh has no vertices"));
   for (size_t i = 0; i < out.positions.size(); ++i)

@@ -11,9 +11,9 @@
 namespace slitmap {
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                    Progress& progress, PreparedSurface& S) {
+                    Progress& progress, PreparedSurface& S, const ReadOptions& read) {
   progress.begin("load");
-  SourceMesh src = readMesh(input);
+  SourceMesh src = readMesh(input, read);
   progress.begin("clean");
   cleanMesh(src, clean, S.clean);
   src.positions.clear();
@@ -46,7 +46,7 @@ std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau,
 MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   MapResult R;
   R.domain = req.domain;
-  prepareSurface(req.input, req.clean, req.topology, progress, R.surface);
+  prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read);
   const TriMesh& M = R.surface.clean.mesh;
   R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
   progress.begin("untangle");

@@ -39,7 +39,13 @@ struct SourceMesh {
 // Reads a mesh file. Throws InputError ("<path>: <problem>") for a missing file, a
 // directory, an unknown extension, an empty or truncated file, NaN/infinite coordinates,
 // out-of-range indices, or a file without triangles.
-SourceMesh readMesh(const std::string& path);
+// References to other files (glTF buffers and images, mtllib, map_Kd) resolve only inside
+// the input's folder unless allow_external_files (file_refs.h); one that leaves it is an
+// InputError naming the reference, raised before the target is touched.
+struct ReadOptions {
+  bool allow_external_files = false;
+};
+SourceMesh readMesh(const std::string& path, const ReadOptions& opt = {});
 
 // Lower-case extension without the dot ("obj"), or "" if none.
 std::string fileExtension(const std::string& path);

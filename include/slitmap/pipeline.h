@@ -7,6 +7,7 @@
 
 #include "slitmap/map_quality.h"
 #include "slitmap/mesh_clean.h"
+#include "slitmap/mesh_io.h"
 #include "slitmap/progress.h"
 #include "slitmap/slit_map.h"
 #include "slitmap/topology.h"
@@ -17,6 +18,7 @@ enum class Domain { Parallel, Circular };
 
 struct MapRequest {
   std::string input;
+  ReadOptions read;
   CleanOptions clean;
   TopologyOptions topology;
   SlitMapOptions map;
@@ -43,7 +45,7 @@ struct MapResult {
 };
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                    Progress& progress, PreparedSurface& out);
+                    Progress& progress, PreparedSurface& out, const ReadOptions& read = {});
 MapResult runSlitMap(const MapRequest& request, Progress& progress);
 
 // The texture coordinates of the output (README "Conventions"):

@@ -25,6 +25,8 @@ const char* kCommonHelp =
     "  --weld EPS         also merge vertices closer than EPS (default: only identical positions)\n"
     "  --component K      map connected component K (by decreasing size; default: the largest)\n"
     "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
+    "  --allow-external-files  let file references inside MESH (glTF URIs, mtllib, map_Kd)\n"
+    "                     leave MESH's folder (default: only files inside it are read)\n"
     "  --quiet            no progress lines on stderr\n";
 
 const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json"};
@@ -65,6 +67,7 @@ MapRequest mapRequest(const Args& a, const std::string& input) {
   req.map.outer = a.getInt("--outer", 0);
   req.map.inner = a.getInt("--inner", 1);
   req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  req.read.allow_external_files = a.has("--allow-external-files");
   return req;
 }
 
@@ -79,7 +82,7 @@ std::string singleInput(const Args& a, const char* cmd) {
 
 int cmdInfo(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  Args a("info", argv, values, {"--quiet"});
+  Args a("info", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap info MESH [--json FILE] [options]\n\n"
                 "Reads and cleans MESH and lists counts, defects fixed, genus, the edits that\n"
@@ -95,7 +98,9 @@ int cmdInfo(const std::vector<std::string>& argv) {
   readCommon(a, clean, topo);
   Progress progress(a.has("--quiet"));
   PreparedSurface s;
-  prepareSurface(input, clean, topo, progress, s);
+  ReadOptions read;
+  read.allow_external_files = a.has("--allow-external-files");
+  prepareSurface(input, clean, topo, progress, s, read);
   std::fputs(infoSummary(s).c_str(), stdout);
   if (a.has("--json")) {
     nlohmann::json j = infoReport(s);
@@ -108,7 +113,7 @@ int cmdInfo(const std::vector<std::string>& argv) {
 int cmdMap(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
   values.insert({"-o", "--output", "--domain", "--outer", "--inner", "--ordering"});
-  Args a("map", argv, values, {"--quiet"});
+  Args a("map", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap map MESH -o OUT.obj|OUT.ply [options]\n\n"
                 "Computes the slit map and writes MESH (cleaned, with the topology edits) with the\n"
@@ -144,7 +149,7 @@ int cmdMap(const std::vector<std::string>& argv) {
 int cmdQuad(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
   values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length", "--grade"});
-  Args a("quad", argv, values, {"--quiet"});
+  Args a("quad", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
                 "Quad remesh traced from the iso-lines of Re and Im of the parallel slit map: rows at\n"
@@ -212,7 +217,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
 int cmdCage(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
   values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade"});
-  Args a("cage", argv, values, {"--quiet", "--no-fit"});
+  Args a("cage", argv, values, {"--quiet", "--no-fit", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap cage MESH -o CAGE.obj [--quads N] [--no-fit] [--limit LIMIT.obj --level K] [options]\n\n"
                 "Catmull-Clark control cage for OpenSubdiv on the quad remesh, its control points fitted\n"

@@ -45,6 +45,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.map.outer = a.getInt("--outer", 0);
   req.map.map.inner = a.getInt("--inner", 1);
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  req.map.read.allow_external_files = a.has("--allow-external-files");
   for (const auto& p : a.all("--puncture")) req.map.topology.punctures.push_back(parsePoint("--puncture", p));
   req.layout.size = a.getInt("--size", 2048);
   req.layout.square = a.has("--aspect");
@@ -63,7 +64,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
 }
 
 int cmdAtlas(const std::vector<std::string>& argv) {
-  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--pot"});
+  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--pot", "--allow-external-files"});
   if (a.help()) {
     std::printf(
         "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
@@ -83,6 +84,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --texture-flip-v  sample that image at (s, 1 - t) (v-down UVs)\n"
         "  --threads T     baking threads (default 2; the images do not depend on it)\n"
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
+        "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
         "  --json FILE     the report (map report plus \"atlas\")\n"
         "  --quiet         no progress lines\n");
     return 0;
@@ -101,7 +103,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
 }
 
 int cmdExport(const std::vector<std::string>& argv) {
-  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot"});
+  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files"});
   if (a.help()) {
     std::printf(
         "usage: slitmap export MESH -o MODEL.glb|MODEL.gltf [options]\n\n"
@@ -138,7 +140,7 @@ int cmdExport(const std::vector<std::string>& argv) {
 }
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot"});
+  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files"});
   if (a.help()) {
     std::printf(
         "usage: slitmap run MESH -o OUT_DIR [options]\n\n"
