@@ -169,6 +169,7 @@ struct PlyHeader {
   std::string format;  // ascii, binary_little_endian, binary_big_endian
   std::vector<PlyElement> elements;
   std::streamoff data_offset = 0;
+  long header_lines = 0;  // lines after the magic, end_header included
 };
 
 int plyTypeSize(const std::string& t) {
@@ -189,10 +190,15 @@ PlyHeader readPlyHeader(std::istream& in, const std::string& path) {
     std::istringstream ss(line);
     std::string kw;
     ss >> kw;
-    if (kw == "format") ss >> h.format;
-    else if (kw == "element") {
+    ++h.header_lines;
+    if (kw == "format") {
+      ss >> h.format;
+      if (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian")
+        throw InputError(fileMessage(path, "PLY header line " + std::to_string(h.header_lines + 1) + ": unknown format"));
+    } else if (kw == "element") {
       PlyElement e;
-      ss >> e.name >> e.count;
+      if (!(ss >> e.name >> e.count) || e.count < 0)
+        throw InputError(fileMessage(path, "PLY header line " + std::to_string(h.header_lines + 1) + ": bad element line"));
       h.elements.push_back(e);
     } else if (kw == "property" && !h.elements.empty()) {
       PlyProperty p;
@@ -204,85 +210,12 @@ PlyHeader readPlyHeader(std::istream& in, const std::string& path) {
         throw InputError(fileMessage(path, "PLY header has an unknown property type '" + line + "'"));
       h.elements.back().props.push_back(p);
     } else if (kw == "end_header") {
+      if (h.format.empty()) throw InputError(fileMessage(path, "PLY header has no format line"));
       h.data_offset = in.tellg();
       return h;
     }
   }
   throw InputError(fileMessage(path, "PLY header has no end_header (truncated file)"));
-}
-
-double readBinaryScalar(std::istream& in, const std::string& type, bool big_endian, bool& ok) {
-  unsigned char buf[8];
-  const int n = plyTypeSize(type);
-  if (!in.read(reinterpret_cast<char*>(buf), n)) { ok = false; return 0; }
-  if (big_endian) std::reverse(buf, buf + n);
-  if (type == "char" || type == "int8") return double(*reinterpret_cast<int8_t*>(buf));
-  if (type == "uchar" || type == "uint8") return double(buf[0]);
-  int16_t s; uint16_t us; int32_t i; uint32_t ui; float f; double d;
-  if (type == "short" || type == "int16") { std::memcpy(&s, buf, 2); return s; }
-  if (type == "ushort" || type == "uint16") { std::memcpy(&us, buf, 2); return us; }
-  if (type == "int" || type == "int32") { std::memcpy(&i, buf, 4); return i; }
-  if (type == "uint" || type == "uint32") { std::memcpy(&ui, buf, 4); return ui; }
-  if (type == "float" || type == "float32") { std::memcpy(&f, buf, 4); return f; }
-  std::memcpy(&d, buf, 8);
-  return d;
-}
-
-// Reads every strip of the `tristrips` element(s) as triangles (strips restart at -1; the
-// winding alternates along a strip).
-void readPlyTristrips(const std::string& path, SoupImporter& soup) {
-  std::ifstream in(path, std::ios::binary);
-  PlyHeader h = readPlyHeader(in, path);
-  const bool ascii = h.format == "ascii";
-  const bool big = h.format == "binary_big_endian";
-  in.seekg(h.data_offset);
-  const int nverts = int(soup.points.size());
-  for (const PlyElement& e : h.elements) {
-    const bool strips = e.name == "tristrips";
-    for (long r = 0; r < e.count; ++r) {
-      for (const PlyProperty& p : e.props) {
-        bool ok = true;
-        auto scalar = [&](const std::string& type) -> double {
-          if (ascii) { double x; if (!(in >> x)) ok = false; return x; }
-          return readBinaryScalar(in, type, big, ok);
-        };
-        if (p.count_type.empty()) { scalar(p.type); }
-        else {
-          const long n = long(scalar(p.count_type));
-          if (!ok || n < 0) throw InputError(fileMessage(path, "truncated PLY data in element '" + e.name + "'"));
-          std::vector<int> strip;
-          if (strips) strip.reserve(size_t(n));
-          for (long k = 0; k < n && ok; ++k) {
-            const double x = scalar(p.type);
-            if (strips) strip.push_back(int(x));
-          }
-          if (strips && ok) {
-            std::vector<int> run;
-            auto flush = [&]() {
-              for (size_t k = 2; k < run.size(); ++k) {
-                int a = run[k - 2], b = run[k - 1], c = run[k];
-                if (k % 2 == 1) std::swap(a, b);
-                for (int idx : {a, b, c})
-                  if (idx < 0 || idx >= nverts) {
-                    if (soup.bad_index < 0) { soup.bad_index = idx; soup.bad_polygon = long(soup.polygons.size()); }
-                    return;
-                  }
-                soup.polygons.push_back({a, b, c});
-                soup.polygon_uv.emplace_back();
-                soup.polygon_texindex.push_back(-1);
-              }
-              run.clear();
-            };
-            for (int idx : strip) {
-              if (idx < 0) flush(); else run.push_back(idx);
-            }
-            flush();
-          }
-        }
-        if (!ok) throw InputError(fileMessage(path, "truncated PLY data in element '" + e.name + "'"));
-      }
-    }
-  }
 }
 
 // OBJ is read here, not by OpenMesh: OpenMesh's iostream reader plus the separate pass that
@@ -447,13 +380,6 @@ void readObj(const std::string& path, SoupImporter& soup, bool allow_external) {
   if (soup.textures.empty() && !material_texture.empty()) soup.textures[0] = material_texture.begin()->second;
 }
 
-bool plyHasElement(const std::string& path, const std::string& name) {
-  std::ifstream in(path, std::ios::binary);
-  PlyHeader h = readPlyHeader(in, path);
-  for (const auto& e : h.elements)
-    if (e.name == name && e.count > 0) return true;
-  return false;
-}
 
 // OpenMesh's text readers parse with operator>>, which stops at "nan" or "inf" and leaves
 // the coordinate at garbage: find such tokens first. Returns the 1-based line, or 0.
@@ -537,6 +463,8 @@ class PlyCursor {
     }
     return 0;
   }
+  size_t remaining() const { return d_.size() - pos_; }
+  static constexpr size_t kMinValueBytes[8] = {1, 1, 2, 2, 4, 4, 4, 8};
 
  private:
   const std::vector<char>& d_;
@@ -545,21 +473,61 @@ class PlyCursor {
   size_t pos_ = 0;
 };
 
-void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
-  std::vector<char> data(size_t(fs::file_size(path)) - size_t(h.data_offset));
-  {
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(h.data_offset);
-    in.read(data.data(), std::streamsize(data.size()));
+// The ASCII PLY body as a stream of numbers (whitespace-separated; rows need not be lines),
+// with the line of each for errors. Integer types must be integers in their range.
+class AsciiPlyCursor {
+ public:
+  AsciiPlyCursor(const std::vector<char>& d, long first_line, const std::string& path)
+      : d_(d), path_(path), line_(first_line) {}
+  double read(PlyType t) {
+    while (pos_ < d_.size() && (d_[pos_] == ' ' || d_[pos_] == '\t' || d_[pos_] == '\r' || d_[pos_] == '\n')) {
+      if (d_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= d_.size()) throw InputError(fileMessage(path_, "truncated ASCII PLY (data ends early at line " + std::to_string(line_) + ")"));
+    const char* b = d_.data() + pos_;
+    const char* e = d_.data() + d_.size();
+    double v = 0;
+    const auto r = std::from_chars(b, e, v);
+    const char* end = r.ptr;
+    if (r.ec != std::errc() || (end < e && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n'))
+      throw InputError(fileMessage(path_, "line " + std::to_string(line_) + ": not a number in the PLY data"));
+    if (!std::isfinite(v)) throw InputError(fileMessage(path_, "line " + std::to_string(line_) + " has a NaN or infinite value"));
+    if (t != PlyType::F32 && t != PlyType::F64) {
+      static const double lo[] = {-128, 0, -32768, 0, -2147483648.0, 0}, hi[] = {127, 255, 32767, 65535, 2147483647.0, 4294967295.0};
+      if (v != std::floor(v) || v < lo[int(t)] || v > hi[int(t)])
+        throw InputError(fileMessage(path_, "line " + std::to_string(line_) + ": value out of range for its integer PLY type"));
+    }
+    pos_ = size_t(end - d_.data());
+    return v;
   }
-  PlyCursor cur(data, h.format == "binary_big_endian", path);
+  size_t remaining() const { return d_.size() - pos_; }
+  static constexpr size_t kMinValueBytes[8] = {1, 1, 1, 1, 1, 1, 1, 1};  // one character each
+
+ private:
+  const std::vector<char>& d_;
+  std::string path_;
+  size_t pos_ = 0;
+  long line_;
+};
+
+// The PLY body, binary (PlyCursor) or ASCII (AsciiPlyCursor): every element count is checked
+// against the bytes left before anything is allocated for it.
+template <class Cursor>
+void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, SourceMesh& out) {
   bool have_vertices = false;
   for (const PlyElement& e : h.elements) {
     std::vector<PlyType> types, count_types;
+    size_t row_bytes = 0;  // the least a row can take
     for (const auto& p : e.props) {
       types.push_back(plyType(p.type));
       count_types.push_back(p.count_type.empty() ? PlyType::U8 : plyType(p.count_type));
+      row_bytes += Cursor::kMinValueBytes[int(p.count_type.empty() ? types.back() : count_types.back())];
     }
+    if (e.count < 0) throw InputError(fileMessage(path, "PLY element '" + e.name + "' has a negative count"));
+    if (row_bytes > 0 && size_t(e.count) > cur.remaining() / row_bytes)
+      throw InputError(fileMessage(path, "PLY element '" + e.name + "' count " + std::to_string(e.count) +
+                                             " exceeds what the file holds (truncated file or bad header)"));
     if (e.name == "vertex" && !have_vertices) {
       have_vertices = true;
       int ix = -1, iy = -1, iz = -1, ic[4] = {-1, -1, -1, -1};
@@ -578,6 +546,7 @@ void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out)
         for (size_t k = 0; k < e.props.size(); ++k) {
           if (!e.props[k].count_type.empty()) {
             const long n = long(cur.read(count_types[k]));
+            if (n < 0 || size_t(n) > cur.remaining()) throw InputError(fileMessage(path, "bad list length in the PLY vertex element"));
             for (long j = 0; j < n; ++j) cur.read(types[k]);
             continue;
           }
@@ -600,6 +569,7 @@ void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out)
         if (e.props[k].count_type.empty()) { cur.read(types[k]); continue; }
         const long n = long(cur.read(count_types[k]));
         if (n < 0) throw InputError(fileMessage(path, "negative list length in PLY element '" + e.name + "'"));
+        if (size_t(n) > cur.remaining()) throw InputError(fileMessage(path, "PLY list longer than the file (element '" + e.name + "')"));
         const bool indices = (faces || strips) && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index");
         list.clear();
         for (long j = 0; j < n; ++j) {
@@ -639,6 +609,111 @@ void readBinaryPly(const std::string& path, const PlyHeader& h, SourceMesh& out)
     out.notes.push_back("faces read from a PLY 'tristrips' element");
 }
 
+void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
+  std::vector<char> data(size_t(fs::file_size(path)) - size_t(h.data_offset));
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(h.data_offset);
+    in.read(data.data(), std::streamsize(data.size()));
+  }
+  if (h.format == "ascii") {
+    AsciiPlyCursor cur(data, h.header_lines + 2, path);
+    readPlyBody(cur, path, h, out);
+  } else {
+    PlyCursor cur(data, h.format == "binary_big_endian", path);
+    readPlyBody(cur, path, h, out);
+  }
+}
+
+// OFF (Geomview): "[ST][C][N]OFF", then "nv nf ne", nv vertex lines (x y z [nx ny nz] [r g b
+// [a]] [s t]) and nf face lines (n i1 .. in [colour]); '#' starts a comment. One pass over the
+// file in memory, double precision, line-numbered errors; the counts are checked against the
+// file's size before anything is allocated (each vertex line takes at least 6 bytes, each
+// face line 8).
+void readOff(const std::string& path, SourceMesh& out) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  const char* p = buf.data();
+  const char* const end = p + buf.size();
+  long line = 0;
+  auto fail = [&](const std::string& what) { throw InputError(fileMessage(path, "line " + std::to_string(line) + ": " + what)); };
+  // the next line that is not blank or a comment, without its comment
+  auto nextLine = [&](const char*& b, const char*& e) {
+    while (p < end) {
+      b = p;
+      const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
+      e = nl ? nl : end;
+      p = nl ? nl + 1 : end;
+      ++line;
+      if (const char* hash = static_cast<const char*>(std::memchr(b, '#', size_t(e - b)))) e = hash;
+      b = obj::skipSpace(b, e);
+      if (b < e) return true;
+    }
+    return false;
+  };
+  const char *b = nullptr, *e = nullptr;
+  if (!nextLine(b, e)) fail("empty OFF file");
+  std::string magic(b, size_t(obj::tokenEnd(b, e) - b));
+  const size_t k = magic.find("OFF");
+  if (k == std::string::npos || magic.size() != k + 3) throw InputError(fileMessage(path, "not an OFF file (missing 'OFF' magic)"));
+  const std::string prefix = magic.substr(0, k);
+  const bool texcoords = prefix.find("ST") != std::string::npos, colors = prefix.find('C') != std::string::npos,
+             normals = prefix.find('N') != std::string::npos;
+  for (char c : prefix)
+    if (c != 'S' && c != 'T' && c != 'C' && c != 'N')
+      throw InputError(fileMessage(path, "unsupported OFF variant '" + magic + "' (4D, nOFF and binary OFF are not read)"));
+  b = obj::skipSpace(obj::tokenEnd(b, e), e);
+  if (b < e && std::string(b, size_t(obj::tokenEnd(b, e) - b)) == "BINARY") fail("binary OFF is not supported");
+  double counts[3];
+  if (b >= e && !nextLine(b, e)) fail("OFF header has no vertex and face counts (truncated file)");
+  const int nc = obj::numbers(b, e, counts, 3);
+  if (nc < 2) fail("OFF header needs the vertex and face counts");
+  for (int i = 0; i < 2; ++i)
+    if (!(counts[i] >= 0) || counts[i] != std::floor(counts[i])) fail("OFF vertex and face counts must be non-negative integers");
+  const size_t left = size_t(end - p);
+  if (counts[0] > double(left) / 6 || counts[1] > double(left) / 8 || counts[0] * 6 + counts[1] * 8 > double(left))
+    fail("OFF counts (" + std::to_string(long(counts[0])) + " vertices, " + std::to_string(long(counts[1])) +
+         " faces) exceed what the file holds (truncated file or bad header)");
+  const size_t nv = size_t(counts[0]), nf = size_t(counts[1]);
+  out.positions.resize(nv);
+  bool any_color = false;
+  std::vector<Eigen::Vector4f> color(colors ? nv : 0, Eigen::Vector4f(1, 1, 1, 1));
+  for (size_t v = 0; v < nv; ++v) {
+    if (!nextLine(b, e)) fail("file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
+    double x[12];
+    const int n = obj::numbers(b, e, x, 12);
+    if (n < 3) fail("vertex needs three coordinates");
+    if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2])) fail("NaN or infinite coordinate");
+    out.positions[v] = Eigen::Vector3d(x[0], x[1], x[2]);
+    const int c0 = 3 + (normals ? 3 : 0);
+    if (colors && n >= c0 + 3) {
+      const bool bytes = x[c0] > 1 || x[c0 + 1] > 1 || x[c0 + 2] > 1;
+      for (int c = 0; c < 3 + (n >= c0 + 4 ? 1 : 0); ++c) color[v][c] = float(bytes ? x[c0 + c] / 255.0 : x[c0 + c]);
+      any_color = true;
+    }
+    (void)texcoords;  // per-vertex texture coordinates of STOFF are not used
+  }
+  if (any_color) out.vertex_colors = std::move(color);
+  std::vector<double> idx;
+  for (size_t f = 0; f < nf; ++f) {
+    if (!nextLine(b, e)) fail("file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+    double cnt;
+    if (obj::numbers(b, e, &cnt, 1) != 1 || cnt != std::floor(cnt) || cnt < 0) fail("face needs a corner count");
+    if (cnt > double(e - b)) fail("face corner count larger than its line");
+    idx.resize(size_t(cnt));
+    if (obj::numbers(b, e, idx.data(), int(cnt)) != int(cnt)) fail("face has fewer indices than its count");
+    ++out.polygons_read;
+    if (cnt < 3) continue;  // points and edges carry no surface
+    if (cnt > 3) ++out.polygons_triangulated;
+    for (double i : idx)
+      if (!(i >= 0 && i < double(nv)) || i != std::floor(i))
+        fail("face references vertex index " + std::to_string(long(i)) + " out of range (file has " + std::to_string(nv) + " vertices)");
+    for (size_t j = 1; j + 1 < idx.size(); ++j) out.triangles.push_back({int(idx[0]), int(idx[j]), int(idx[j + 1])});
+  }
+}
+
 void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out,
                 bool allow_external);
 
@@ -646,10 +721,12 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
   if (ext == "ply") {
     std::ifstream in(path, std::ios::binary);
     PlyHeader h = readPlyHeader(in, path);
-    if (h.format != "ascii") {
-      readBinaryPly(path, h, out);
-      return;
-    }
+    readPly(path, h, out);
+    return;
+  }
+  if (ext == "off") {
+    readOff(path, out);
+    return;
   }
   SoupImporter soup;
   if (ext == "obj") {
@@ -684,10 +761,6 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
                 bool allow_external) {
   if (!ok && soup.points.empty())
     throw InputError(fileMessage(path, "cannot parse " + ext + " file (malformed or truncated)"));
-  if (ext == "ply" && soup.polygons.empty() && plyHasElement(path, "tristrips")) {
-    readPlyTristrips(path, soup);
-    out.notes.push_back("faces read from a PLY 'tristrips' element");
-  }
   if (soup.bad_index >= 0 || (!ok && !soup.points.empty() && soup.polygons.empty()))
     throw InputError(fileMessage(path, "face " + std::to_string(soup.bad_polygon) +
                                            " references vertex index " + std::to_string(soup.bad_index) +

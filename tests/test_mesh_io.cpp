@@ -237,3 +237,58 @@ TEST(MeshIo, BadInputsGiveOneLineErrorsNamingTheFile) {
   // Every message starts with the file name.
   EXPECT_EQ(expectInputError(d + "/nan.obj").rfind(d + "/nan.obj: ", 0), 0u);
 }
+
+// Inputs that crashed, hung or read uninitialized memory through OpenMesh's OFF and ASCII PLY
+// readers (found by mutating files); slitmap's own readers give one line each at once.
+TEST(MeshIo, MutatedOffAndAsciiPlyGiveOneLineErrors) {
+  auto dir = tempDir("mutated");
+  struct Case {
+    const char* name;
+    std::string bytes, expect;
+  };
+  const std::string plyHead = "ply\nformat ascii 1.0\n";
+  for (const Case& c : {
+           Case{"a.off", "OFF&[ 2", "not an OFF file"},
+           Case{"b.off", "OFF\n4 2", "exceed what the file holds"},
+           Case{"c.off", "OFF\n-3 2 0\n", "non-negative integers"},
+           Case{"d.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "line 6: face references vertex index 7"},
+           Case{"e.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", "line 4: NaN"},
+           Case{"f.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n# a comment long enough to pass the size check\n", "file ends after 2 of 3 vertices"},
+           Case{"g.ply",
+                plyHead + "eleme\nnt vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\n"
+                          "property list uchar int vertex_ind\xb9" "ces\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 1 3 2\n3 0 2 3\n",
+                "no vertices"},
+           Case{"h.ply",
+                plyHead + "element vertex\xe1 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                          "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0" +
+                    std::string(1, '\0') + " 1 2\n",
+                "line 14: not a number"},
+           Case{"i.ply", plyHead + "element vertex 99999999999\nproperty float x\nend_header\n1\n", "exceeds what the file holds"},
+           Case{"j.ply", plyHead + "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0\n",
+                "truncated ASCII PLY"},
+           Case{"k.ply", "ply\nformat ascii_ish 1.0\nend_header\n", "unknown format"},
+       }) {
+    writeText(dir / c.name, c.bytes);
+    const std::string msg = expectInputError((dir / c.name).string());
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    EXPECT_NE(msg.find(c.name), std::string::npos) << c.name << ": " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << c.name;
+  }
+}
+
+TEST(MeshIo, OffAndAsciiPlyKeepDoublePrecisionAndColours) {
+  auto dir = tempDir("off_ply_double");
+  writeText(dir / "c.off", "COFF\n# comment\n4 2 0\n0.1234567890123 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 10 20 30\n"
+                           "4 0 1 2 3\n3 0 2 3\n");
+  const SourceMesh m = readMesh((dir / "c.off").string());
+  EXPECT_EQ(m.positions[0].x(), 0.1234567890123);  // exact: not through float
+  ASSERT_EQ(m.vertex_colors.size(), 4u);
+  EXPECT_FLOAT_EQ(m.vertex_colors[1].y(), 1.0f);
+  EXPECT_EQ(m.triangles.size(), 3u);
+  EXPECT_EQ(m.polygons_triangulated, 1);
+  writeText(dir / "a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0.1234567890123 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const SourceMesh p = readMesh((dir / "a.ply").string());
+  EXPECT_EQ(p.positions[0].x(), 0.1234567890123);
+  EXPECT_EQ(p.triangles.size(), 1u);
+}
