@@ -3,8 +3,6 @@
 // OpenMesh mesh cannot hold them); cleaning happens afterwards in mesh_clean.cpp.
 #include "slitmap/mesh_io.h"
 
-#include <OpenMesh/Core/IO/IOManager.hh>
-#include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <tiny_gltf.h>
@@ -381,47 +379,6 @@ void readObj(const std::string& path, SoupImporter& soup, bool allow_external) {
 }
 
 
-// OpenMesh's text readers parse with operator>>, which stops at "nan" or "inf" and leaves
-// the coordinate at garbage: find such tokens first. Returns the 1-based line, or 0.
-long findNonFiniteToken(const std::string& path, const std::string& ext) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  long no = 0;
-  bool data = ext != "ply";  // PLY: only after end_header (and only for ASCII PLY)
-  if (ext == "ply") {
-    std::string first;
-    std::getline(in, first);
-    std::string fmt;
-    while (std::getline(in, line)) {
-      ++no;
-      if (line.rfind("format", 0) == 0 && line.find("ascii") == std::string::npos) return 0;
-      if (line.rfind("end_header", 0) == 0) { data = true; break; }
-    }
-    ++no;
-  }
-  if (ext == "stl") {
-    char head[6] = {0};
-    in.read(head, 5);
-    if (std::string(head, 5) != "solid") return 0;  // binary STL: caught by the finite check
-    in.seekg(0);
-  }
-  while (std::getline(in, line)) {
-    ++no;
-    if (!data) continue;
-    std::istringstream ss(line);
-    std::string tok;
-    ss >> tok;
-    if (ext == "obj" && tok != "v" && tok != "vt" && tok != "vn") continue;
-    if (ext == "stl" && tok != "vertex") continue;
-    do {
-      std::string t;
-      for (char c : tok) t += char(std::tolower(static_cast<unsigned char>(c)));
-      if (!t.empty() && (t[0] == '-' || t[0] == '+')) t = t.substr(1);
-      if (t.rfind("nan", 0) == 0 || t.rfind("inf", 0) == 0) return no;
-    } while (ss >> tok);
-  }
-  return 0;
-}
 
 // Binary PLY is read here, not by OpenMesh: OpenMesh's PLY reader took 3 s for a
 // 1M-triangle scan and cannot report truncation; this reads the data block once, checks
@@ -714,10 +671,88 @@ void readOff(const std::string& path, SourceMesh& out) {
   }
 }
 
+// STL, binary (80-byte header, uint32 count, 50 bytes per triangle: normal, three float32
+// vertices, attribute) or ASCII (solid / facet normal / outer loop / vertex x y z ... /
+// endloop / endfacet / endsolid). A file is binary when its size is exactly 84 + 50 count,
+// whatever its first bytes say (binary files often start with "solid" too); otherwise it must
+// start with "solid". Each triangle gets three positions; cleaning welds the bit-identical
+// ones. Binary counts are checked against the file size before anything is allocated; ASCII
+// errors name the line; ASCII coordinates are read in double precision.
+void readStl(const std::string& path, SourceMesh& out) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  auto addTriangle = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const int base = int(out.positions.size());
+    out.positions.push_back(a), out.positions.push_back(b), out.positions.push_back(c);
+    out.triangles.push_back({base, base + 1, base + 2});
+    ++out.polygons_read;
+  };
+  if (buf.size() >= 84) {
+    uint32_t count = 0;
+    std::memcpy(&count, buf.data() + 80, 4);
+    if (buf.size() == 84 + 50 * uint64_t(count)) {
+      out.positions.reserve(size_t(count) * 3);
+      out.triangles.reserve(count);
+      for (uint32_t t = 0; t < count; ++t) {
+        const char* r = buf.data() + 84 + 50 * size_t(t) + 12;
+        Eigen::Vector3d p[3];
+        for (int k = 0; k < 3; ++k) {
+          float f[3];
+          std::memcpy(f, r + 12 * k, 12);
+          p[k] = Eigen::Vector3d(f[0], f[1], f[2]);
+          if (!p[k].allFinite())
+            throw InputError(fileMessage(path, "binary STL triangle " + std::to_string(t) + " has a NaN or infinite coordinate"));
+        }
+        addTriangle(p[0], p[1], p[2]);
+      }
+      return;
+    }
+  }
+  const char* p = buf.data();
+  const char* const e = p + buf.size();
+  const bool has_nul = std::memchr(buf.data(), '\0', std::min<size_t>(buf.size(), 1024)) != nullptr;  // not text
+  if (buf.size() < 5 || buf.compare(0, 5, "solid") != 0 || has_nul) {
+    if (buf.size() >= 84)
+      throw InputError(fileMessage(path, "binary STL size does not match its triangle count (truncated file or bad header)"));
+    throw InputError(fileMessage(path, "not an STL file (no 'solid' and too short for binary STL)"));
+  }
+  long line = 1;
+  std::vector<Eigen::Vector3d> loop;
+  while (p < e) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p)));
+    if (!eol) eol = e;
+    const char* q = obj::skipSpace(p, eol);
+    const std::string key(q, size_t(obj::tokenEnd(q, eol) - q));
+    auto fail = [&](const std::string& what) { throw InputError(fileMessage(path, "line " + std::to_string(line) + ": " + what)); };
+    if (key == "vertex") {
+      q = obj::tokenEnd(q, eol);
+      double x[3];
+      if (obj::numbers(q, eol, x, 3) != 3) fail("vertex needs three numbers");
+      if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2])) fail("NaN or infinite coordinate");
+      loop.emplace_back(x[0], x[1], x[2]);
+      if (loop.size() > 1000) fail("more than 1000 vertices in one facet");
+    } else if (key == "endloop" || key == "endfacet") {
+      if (key == "endloop") {
+        if (loop.size() < 3) fail("facet with fewer than three vertices");
+        if (loop.size() > 3) ++out.polygons_triangulated;
+        for (size_t j = 1; j + 1 < loop.size(); ++j) addTriangle(loop[0], loop[j], loop[j + 1]);
+        loop.clear();
+      }
+    } else if (!key.empty() && key != "solid" && key != "facet" && key != "outer" && key != "endsolid") {
+      fail("unexpected '" + key.substr(0, 40) + "' in ASCII STL");
+    }
+    p = eol + (eol < e ? 1 : 0);
+    ++line;
+  }
+  if (!loop.empty()) throw InputError(fileMessage(path, "truncated ASCII STL (a facet has no endloop)"));
+}
+
 void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out,
                 bool allow_external);
 
-void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
+void readOtherFormats(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
   if (ext == "ply") {
     std::ifstream in(path, std::ios::binary);
     PlyHeader h = readPlyHeader(in, path);
@@ -728,31 +763,17 @@ void readWithOpenMesh(const std::string& path, const std::string& ext, SourceMes
     readOff(path, out);
     return;
   }
+  if (ext == "stl") {
+    readStl(path, out);
+    return;
+  }
   SoupImporter soup;
   if (ext == "obj") {
     readObj(path, soup, allow_external);
     finishSoup(path, ext, true, soup, out, allow_external);
     return;
   }
-  if (const long line = findNonFiniteToken(path, ext))
-    throw InputError(fileMessage(path, "line " + std::to_string(line) + " has a NaN or infinite coordinate"));
-  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::FaceTexCoord |
-                               OpenMesh::IO::Options::VertexTexCoord;
-  // OpenMesh prints warnings for skipped elements; keep stderr for slitmap's own lines.
-  std::streambuf* old = std::cerr.rdbuf();
-  std::ostringstream sink;
-  std::cerr.rdbuf(sink.rdbuf());
-  omlog().disable();
-  omerr().disable();
-  omout().disable();
-  bool ok = false;
-  try {
-    ok = OpenMesh::IO::IOManager().read(path, soup, opt);
-  } catch (...) {
-    ok = false;
-  }
-  std::cerr.rdbuf(old);
-  finishSoup(path, ext, ok, soup, out, allow_external);
+  throw InternalError("no reader for ." + ext);
 }
 
 // What every soup reader shares: errors, fan triangulation with per-corner UVs, colours,
@@ -1077,7 +1098,7 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
   out.path = path;
   out.format = ext;
   if (ext == "gltf" || ext == "glb") readGltf(path, ext, out, opt.allow_external_files);
-  else readWithOpenMesh(path, ext, out, opt.allow_external_files);
+  else readOtherFormats(path, ext, out, opt.allow_external_files);
 
   if (out.positions.empty()) throw InputError(fileMessage(path, "mesh has no vertices"));
   for (size_t i = 0; i < out.positions.size(); ++i)

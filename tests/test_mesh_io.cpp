@@ -292,3 +292,38 @@ TEST(MeshIo, OffAndAsciiPlyKeepDoublePrecisionAndColours) {
   EXPECT_EQ(p.positions[0].x(), 0.1234567890123);
   EXPECT_EQ(p.triangles.size(), 1u);
 }
+
+TEST(MeshIo, StlBinaryAndAsciiAndTheirErrors) {
+  auto dir = tempDir("stl");
+  // binary: a header that starts with "solid" (common), two triangles of a unit square
+  std::string bin(80, ' ');
+  bin.replace(0, 5, "solid");
+  const uint32_t n = 2;
+  bin.append(reinterpret_cast<const char*>(&n), 4);
+  const float tri[2][9] = {{0, 0, 0, 1, 0, 0, 1, 1, 0}, {0, 0, 0, 1, 1, 0, 0, 1, 0.1f}};
+  for (const auto& t : tri) {
+    const float normal[3] = {0, 0, 1};
+    bin.append(reinterpret_cast<const char*>(normal), 12);
+    bin.append(reinterpret_cast<const char*>(t), 36);
+    bin.append(2, '\0');
+  }
+  writeText(dir / "b.stl", bin);
+  const SourceMesh b = readMesh((dir / "b.stl").string());
+  ASSERT_EQ(b.triangles.size(), 2u);
+  EXPECT_EQ(b.positions[5].z(), double(0.1f));  // float32 as stored
+  // a count that does not match the size, a facet cut short, a NaN: one line each
+  std::string bad = bin.substr(0, 80);
+  const uint32_t huge = 0x7fffffff;
+  bad.append(reinterpret_cast<const char*>(&huge), 4);
+  bad.append(100, '\0');
+  writeText(dir / "bad.stl", bad);
+  EXPECT_NE(expectInputError((dir / "bad.stl").string()).find("does not match its triangle count"), std::string::npos);
+  writeText(dir / "cut.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n");
+  EXPECT_NE(expectInputError((dir / "cut.stl").string()).find("line 5: vertex needs three numbers"), std::string::npos);
+  writeText(dir / "nan.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 inf\nvertex 0 1 0\nendloop\nendfacet\n");
+  EXPECT_NE(expectInputError((dir / "nan.stl").string()).find("line 5: NaN or infinite"), std::string::npos);
+  writeText(dir / "open.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n");
+  EXPECT_NE(expectInputError((dir / "open.stl").string()).find("no endloop"), std::string::npos);
+  writeText(dir / "junk.stl", "not an stl");
+  EXPECT_NE(expectInputError((dir / "junk.stl").string()).find("not an STL file"), std::string::npos);
+}
