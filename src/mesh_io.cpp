@@ -842,10 +842,13 @@ const unsigned char* accessorData(const tinygltf::Model& m, const tinygltf::Acce
   if (comp <= 0 || csize <= 0) throw InputError(fileMessage(path, "glTF accessor has an unknown type"));
   stride = a.ByteStride(view);
   if (stride == 0 || stride == size_t(-1)) stride = size_t(comp * csize);
-  const size_t begin = view.byteOffset + a.byteOffset;
-  const size_t need = a.count == 0 ? 0 : begin + stride * (a.count - 1) + size_t(comp * csize);
-  if (need > buf.data.size() || view.byteOffset + view.byteLength > buf.data.size())
-    throw InputError(fileMessage(path, "glTF accessor reaches past the end of its buffer (truncated file?)"));
+  // Within its bufferView, the view within its buffer; compared without products that could
+  // overflow (a hostile count of 2^60 must not wrap around).
+  auto past = [&] { throw InputError(fileMessage(path, "glTF accessor reaches past the end of its bufferView or buffer (truncated file?)")); };
+  const size_t avail = buf.data.size(), elem = size_t(comp * csize);
+  if (view.byteOffset > avail || view.byteLength > avail - view.byteOffset || a.byteOffset > view.byteLength) past();
+  const size_t begin = view.byteOffset + a.byteOffset, end = view.byteOffset + view.byteLength;
+  if (a.count > 0 && (elem > end - begin || (a.count - 1) > (end - begin - elem) / stride)) past();
   return buf.data.data() + begin;
 }
 

@@ -134,3 +134,17 @@ TEST(FileRefs, CliExitsTwoWithOneLineAndOptsIn) {
   const auto o = slitmap::test::runCli("info " + (t.sub / "m.obj").string() + " --quiet --allow-external-files");
   EXPECT_EQ(o.err.find("file reference"), std::string::npos) << o.err;
 }
+
+// (glTF reading shares the helper above.) Accessor counts are checked against the bufferView
+// without products that could overflow: a count of 2^61 is refused, not wrapped around.
+TEST(GltfAccessors, HugeOrOverlongCountsAreRefused) {
+  Tree t;
+  std::string g = gltf("tex/a.png");
+  const std::string from = R"("count":3,"type":"VEC3")";
+  for (const char* count : {"2305843009213693952", "4"}) {
+    std::string h = g;
+    h.replace(h.find(from), from.size(), std::string(R"("count":)") + count + R"(,"type":"VEC3")");
+    writeText(t.sub / "huge.gltf", h);
+    EXPECT_NE(refused((t.sub / "huge.gltf").string()).find("reaches past the end"), std::string::npos) << count;
+  }
+}
