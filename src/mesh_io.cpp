@@ -468,10 +468,16 @@ class AsciiPlyCursor {
   long line_;
 };
 
+// --max-faces: refused before anything is allocated for them where the file states its count.
+void checkFaceLimit(const std::string& path, double faces, long max_faces) {
+  if (max_faces > 0 && faces > double(max_faces))
+    throw InputError(fileMessage(path, std::to_string((long long)faces) + " faces exceed --max-faces " + std::to_string(max_faces)));
+}
+
 // The PLY body, binary (PlyCursor) or ASCII (AsciiPlyCursor): every element count is checked
 // against the bytes left before anything is allocated for it.
 template <class Cursor>
-void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, SourceMesh& out) {
+void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, SourceMesh& out, long max_faces) {
   bool have_vertices = false;
   for (const PlyElement& e : h.elements) {
     std::vector<PlyType> types, count_types;
@@ -482,6 +488,7 @@ void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, Sourc
       row_bytes += Cursor::kMinValueBytes[int(p.count_type.empty() ? types.back() : count_types.back())];
     }
     if (e.count < 0) throw InputError(fileMessage(path, "PLY element '" + e.name + "' has a negative count"));
+    if (e.name == "face" || e.name == "tristrips") checkFaceLimit(path, double(e.count), max_faces);
     if (row_bytes > 0 && size_t(e.count) > cur.remaining() / row_bytes)
       throw InputError(fileMessage(path, "PLY element '" + e.name + "' count " + std::to_string(e.count) +
                                              " exceeds what the file holds (truncated file or bad header)"));
@@ -566,7 +573,7 @@ void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, Sourc
     out.notes.push_back("faces read from a PLY 'tristrips' element");
 }
 
-void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
+void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out, long max_faces) {
   std::vector<char> data(size_t(fs::file_size(path)) - size_t(h.data_offset));
   {
     std::ifstream in(path, std::ios::binary);
@@ -575,10 +582,10 @@ void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
   }
   if (h.format == "ascii") {
     AsciiPlyCursor cur(data, h.header_lines + 2, path);
-    readPlyBody(cur, path, h, out);
+    readPlyBody(cur, path, h, out, max_faces);
   } else {
     PlyCursor cur(data, h.format == "binary_big_endian", path);
-    readPlyBody(cur, path, h, out);
+    readPlyBody(cur, path, h, out, max_faces);
   }
 }
 
@@ -587,7 +594,7 @@ void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out) {
 // file in memory, double precision, line-numbered errors; the counts are checked against the
 // file's size before anything is allocated (each vertex line takes at least 6 bytes, each
 // face line 8).
-void readOff(const std::string& path, SourceMesh& out) {
+void readOff(const std::string& path, SourceMesh& out, long max_faces) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
   in.seekg(0);
@@ -633,6 +640,7 @@ void readOff(const std::string& path, SourceMesh& out) {
   if (counts[0] > double(left) / 6 || counts[1] > double(left) / 8 || counts[0] * 6 + counts[1] * 8 > double(left))
     fail("OFF counts (" + std::to_string(long(counts[0])) + " vertices, " + std::to_string(long(counts[1])) +
          " faces) exceed what the file holds (truncated file or bad header)");
+  checkFaceLimit(path, counts[1], max_faces);
   const size_t nv = size_t(counts[0]), nf = size_t(counts[1]);
   out.positions.resize(nv);
   bool any_color = false;
@@ -678,7 +686,7 @@ void readOff(const std::string& path, SourceMesh& out) {
 // start with "solid". Each triangle gets three positions; cleaning welds the bit-identical
 // ones. Binary counts are checked against the file size before anything is allocated; ASCII
 // errors name the line; ASCII coordinates are read in double precision.
-void readStl(const std::string& path, SourceMesh& out) {
+void readStl(const std::string& path, SourceMesh& out, long max_faces) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
   in.seekg(0);
@@ -693,6 +701,7 @@ void readStl(const std::string& path, SourceMesh& out) {
     uint32_t count = 0;
     std::memcpy(&count, buf.data() + 80, 4);
     if (buf.size() == 84 + 50 * uint64_t(count)) {
+      checkFaceLimit(path, count, max_faces);
       out.positions.reserve(size_t(count) * 3);
       out.triangles.reserve(count);
       for (uint32_t t = 0; t < count; ++t) {
@@ -752,19 +761,20 @@ void readStl(const std::string& path, SourceMesh& out) {
 void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupImporter& soup, SourceMesh& out,
                 bool allow_external);
 
-void readOtherFormats(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
+void readOtherFormats(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external,
+                      long max_faces) {
   if (ext == "ply") {
     std::ifstream in(path, std::ios::binary);
     PlyHeader h = readPlyHeader(in, path);
-    readPly(path, h, out);
+    readPly(path, h, out, max_faces);
     return;
   }
   if (ext == "off") {
-    readOff(path, out);
+    readOff(path, out, max_faces);
     return;
   }
   if (ext == "stl") {
-    readStl(path, out);
+    readStl(path, out, max_faces);
     return;
   }
   SoupImporter soup;
@@ -1101,7 +1111,7 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
   out.path = path;
   out.format = ext;
   if (ext == "gltf" || ext == "glb") readGltf(path, ext, out, opt.allow_external_files);
-  else readOtherFormats(path, ext, out, opt.allow_external_files);
+  else readOtherFormats(path, ext, out, opt.allow_external_files, opt.max_faces);
 
   if (out.positions.empty()) throw InputError(fileMessage(path, "mesh has no vertices"));
   for (size_t i = 0; i < out.positions.size(); ++i)
@@ -1111,6 +1121,7 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
       throw InputError(fileMessage(path, ss.str()));
     }
   if (out.triangles.empty()) throw InputError(fileMessage(path, "mesh has no faces"));
+  checkFaceLimit(path, double(out.triangles.size()), opt.max_faces);  // OBJ, glTF and fanned polygons
   return out;
 }
 

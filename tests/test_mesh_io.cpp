@@ -327,3 +327,26 @@ TEST(MeshIo, StlBinaryAndAsciiAndTheirErrors) {
   writeText(dir / "junk.stl", "not an stl");
   EXPECT_NE(expectInputError((dir / "junk.stl").string()).find("not an STL file"), std::string::npos);
 }
+
+TEST(MeshIo, MaxFacesRefusesLargerMeshes) {
+  auto dir = tempDir("max_faces");
+  writeText(dir / "a.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+  writeText(dir / "q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");  // one quad: two triangles
+  ReadOptions opt;
+  opt.max_faces = 1;
+  for (const char* f : {"a.off", "q.obj"}) {
+    try {
+      readMesh((dir / f).string(), opt);
+      ADD_FAILURE() << f;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("2 faces exceed --max-faces 1"), std::string::npos) << e.what();
+    }
+    opt.max_faces = 2;
+    EXPECT_NO_THROW(readMesh((dir / f).string(), opt)) << f;
+    opt.max_faces = 1;
+  }
+  const auto r = slitmap::test::runCli("info " + (dir / "a.off").string() + " --max-faces 1 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("exceed --max-faces 1"), std::string::npos) << r.err;
+  EXPECT_EQ(slitmap::test::runCli("info " + (dir / "a.off").string() + " --max-faces 0 --quiet").exit_code, 2);
+}

@@ -42,8 +42,11 @@ struct SourceMesh {
 // References to other files (glTF buffers and images, mtllib, map_Kd) resolve only inside
 // the input's folder unless allow_external_files (file_refs.h); one that leaves it is an
 // InputError naming the reference, raised before the target is touched.
+// max_faces > 0 refuses larger meshes (InputError "<path>: N faces exceed --max-faces M"),
+// before allocating for them where the file states its count (OFF, PLY, binary STL).
 struct ReadOptions {
   bool allow_external_files = false;
+  long max_faces = 0;
 };
 SourceMesh readMesh(const std::string& path, const ReadOptions& opt = {});
 

@@ -27,9 +27,18 @@ const char* kCommonHelp =
     "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
     "  --allow-external-files  let file references inside MESH (glTF URIs, mtllib, map_Kd)\n"
     "                     leave MESH's folder (default: only files inside it are read)\n"
+    "  --max-faces N      refuse meshes with more than N triangles (exit 2, before reading them where\n"
+    "                     the file states its count)\n"
     "  --quiet            no progress lines on stderr\n";
 
-const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json"};
+const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json", "--max-faces"};
+
+long maxFaces(const Args& a) {
+  if (!a.has("--max-faces")) return 0;
+  const long n = a.getInt("--max-faces", 0);
+  if (n < 1) throw InputError("--max-faces must be >= 1");
+  return n;
+}
 
 void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
   clean.weld_eps = a.getDouble("--weld", 0.0);
@@ -68,6 +77,7 @@ MapRequest mapRequest(const Args& a, const std::string& input) {
   req.map.inner = a.getInt("--inner", 1);
   req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.read.allow_external_files = a.has("--allow-external-files");
+  req.read.max_faces = maxFaces(a);
   return req;
 }
 
@@ -100,6 +110,7 @@ int cmdInfo(const std::vector<std::string>& argv) {
   PreparedSurface s;
   ReadOptions read;
   read.allow_external_files = a.has("--allow-external-files");
+  read.max_faces = maxFaces(a);
   prepareSurface(input, clean, topo, progress, s, read);
   std::fputs(infoSummary(s).c_str(), stdout);
   if (a.has("--json")) {

@@ -32,7 +32,7 @@ namespace {
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
                                             "--puncture", "--ordering", "--texture", "--threads", "--surface",
-                                            "--quads", "--level", "--layout"};
+                                            "--quads", "--level", "--layout", "--max-faces"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
 void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes, bool power_of_two_default) {
@@ -46,6 +46,10 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.map.inner = a.getInt("--inner", 1);
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.map.read.allow_external_files = a.has("--allow-external-files");
+  if (a.has("--max-faces")) {
+    req.map.read.max_faces = a.getInt("--max-faces", 0);
+    if (req.map.read.max_faces < 1) throw InputError("--max-faces must be >= 1");
+  }
   for (const auto& p : a.all("--puncture")) req.map.topology.punctures.push_back(parsePoint("--puncture", p));
   req.layout.size = a.getInt("--size", 2048);
   req.layout.square = a.has("--aspect");
@@ -85,6 +89,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --threads T     baking threads (default 2; the images do not depend on it)\n"
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
         "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
+        "  --max-faces N   refuse meshes with more than N triangles (as for map)\n"
         "  --json FILE     the report (map report plus \"atlas\")\n"
         "  --quiet         no progress lines\n");
     return 0;
