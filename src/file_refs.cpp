@@ -20,14 +20,17 @@ bool isPrefix(const fs::path& folder, const fs::path& p) {
 }  // namespace
 
 bool insideFolder(const std::string& folder, const std::string& path) {
+  // Lexically against the folder as named (which may itself be reached through symbolic
+  // links: the user's choice), then, links resolved, against the folder's real location.
   std::error_code ec;
-  const fs::path base = fs::weakly_canonical(fs::absolute(folder.empty() ? "." : folder, ec), ec);
+  const fs::path base = fs::absolute(folder.empty() ? "." : folder, ec).lexically_normal();
   if (ec) return false;
   const fs::path lexical = fs::absolute(path, ec).lexically_normal();
   if (ec || !isPrefix(base, lexical)) return false;
-  // Symbolic links: the existing part of the path resolved (weakly_canonical), then compared.
+  const fs::path base_real = fs::weakly_canonical(base, ec);
+  if (ec) return false;
   const fs::path real = fs::weakly_canonical(lexical, ec);
-  return !ec && isPrefix(base, real);
+  return !ec && isPrefix(base_real, real);
 }
 
 std::string resolveFileReference(const std::string& input_file, const std::string& ref, bool allow_external) {

@@ -73,6 +73,13 @@ TEST(FileRefs, ResolveRules) {
   EXPECT_THROW(resolveFileReference(in, "link.png", false), InputError);
   EXPECT_THROW(resolveFileReference(in, "parent/secret.png", false), InputError);
   EXPECT_TRUE(insideFolder(t.sub.string(), (t.sub / "tex" / "a.png").string()));
+  // an input folder reached through a symbolic link (as ../shared may be) is the user's choice
+  fs::create_directory_symlink(t.sub, t.root / "alias");
+  const std::string via = (t.root / "alias" / "m.gltf").string();
+  EXPECT_EQ(resolveFileReference(via, "tex/a.png", false), (t.root / "alias" / "tex" / "a.png").string());
+  EXPECT_EQ(resolveFileReference(via, "m.gltf", false), (t.root / "alias" / "m.gltf").string());
+  EXPECT_THROW(resolveFileReference(via, "link.png", false), InputError);  // still: the link inside points out
+  EXPECT_THROW(resolveFileReference(via, "../secret.png", false), InputError);
   EXPECT_FALSE(insideFolder(t.sub.string(), (t.sub / "parent" / "secret.png").string()));
 }
 
