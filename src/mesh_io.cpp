@@ -216,6 +216,15 @@ PlyHeader readPlyHeader(std::istream& in, const std::string& path) {
   throw InputError(fileMessage(path, "PLY header has no end_header (truncated file)"));
 }
 
+// The whole file in memory (the text readers parse it in one pass).
+std::string fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  return buf;
+}
+
 // OBJ is read here, not by OpenMesh: OpenMesh's iostream reader plus the separate pass that
 // catches the nan/inf tokens it cannot report took 1.9 s for a 1M-triangle file, and it
 // accepts malformed numbers silently. One pass over the file in memory: v (x y z, optional
@@ -267,10 +276,7 @@ std::map<std::string, std::string> readMtlTextures(const fs::path& file) {
 }  // namespace obj
 
 void readObj(const std::string& path, SoupImporter& soup, bool allow_external) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
-  in.seekg(0);
-  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  const std::string buf = fileBytes(path);
   const char* p = buf.data();
   const char* const e = p + buf.size();
   std::vector<Eigen::Vector2f> vts;
@@ -595,10 +601,7 @@ void readPly(const std::string& path, const PlyHeader& h, SourceMesh& out, long 
 // file's size before anything is allocated (each vertex line takes at least 6 bytes, each
 // face line 8).
 void readOff(const std::string& path, SourceMesh& out, long max_faces) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
-  in.seekg(0);
-  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  const std::string buf = fileBytes(path);
   const char* p = buf.data();
   const char* const end = p + buf.size();
   long line = 0;
@@ -687,10 +690,7 @@ void readOff(const std::string& path, SourceMesh& out, long max_faces) {
 // ones. Binary counts are checked against the file size before anything is allocated; ASCII
 // errors name the line; ASCII coordinates are read in double precision.
 void readStl(const std::string& path, SourceMesh& out, long max_faces) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  std::string buf(size_t(std::max<std::streamoff>(0, in.tellg())), '\0');
-  in.seekg(0);
-  if (!in.read(buf.data(), std::streamsize(buf.size()))) throw InputError(fileMessage(path, "read failed"));
+  const std::string buf = fileBytes(path);
   auto addTriangle = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
     const int base = int(out.positions.size());
     out.positions.push_back(a), out.positions.push_back(b), out.positions.push_back(c);
