@@ -470,9 +470,8 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   // size (from the 1st to the 99th percentile of the start's scales), at most kMaxStages.
   std::vector<double> stages{1.0};
   if (homotopy) {
-    std::vector<double> ls = log_scale;
-    std::sort(ls.begin(), ls.end());
-    const double range = ls.back() - ls.front();
+    const auto [lo, hi] = std::minmax_element(log_scale.begin(), log_scale.end());
+    const double range = *hi - *lo;
     const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
     stages.clear();
     for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);
