@@ -132,7 +132,8 @@ double faceDet(const Problem& P, int f, const std::vector<double>& X, const std:
   return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
 }
 
-// Removes folds the start carries (faces outside the barrier) by guarded local moves in the
+// Fallback after fold_untangle.h (which removed every start fold on the corpus) and, during
+// the iterations, for faces still outside the barrier: guarded one-vertex moves in the
 // current layout, as untangleFolds does in the domain: a free interior vertex of a
 // non-positive face moves toward the uniform average of its neighbours (the step, or its
 // half or quarter) when that lowers the count of non-positive faces around it, or keeps
