@@ -80,6 +80,7 @@ add_library(slitmap_core
   src/even_layout.cpp
   src/fold_untangle.cpp
   src/file_refs.cpp
+  src/memory_budget.cpp
   src/atlas_layout.cpp
   src/bake.cpp
   src/domain_locator.cpp

@@ -22,6 +22,7 @@
 
 #include "slitmap/error.h"
 #include "slitmap/file_refs.h"
+#include "slitmap/memory_budget.h"
 
 namespace fs = std::filesystem;
 
@@ -1105,7 +1106,9 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw InputError(fileMessage(path, "cannot open file for reading"));
   }
-  if (fs::file_size(path, ec) == 0) throw InputError(fileMessage(path, "empty file (0 bytes)"));
+  const auto size = fs::file_size(path, ec);
+  if (size == 0) throw InputError(fileMessage(path, "empty file (0 bytes)"));
+  if (!ec) checkMemory(path, "reading this file", estimateReadBytes(double(size)));
 
   SourceMesh out;
   out.path = path;

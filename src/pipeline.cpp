@@ -6,6 +6,7 @@
 #include "slitmap/error.h"
 
 #include "slitmap/atomic_file.h"
+#include "slitmap/memory_budget.h"
 #include "slitmap/mesh_io.h"
 
 namespace slitmap {
@@ -48,6 +49,8 @@ MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   R.domain = req.domain;
   prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read);
   const TriMesh& M = R.surface.clean.mesh;
+  checkMemory(req.input, "the map of " + std::to_string(M.n_faces()) + " faces",
+              estimateMapBytes(double(M.n_faces())));
   R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
   progress.begin("untangle");
   R.untangled_vertices = untangleFolds(M, R.surface.topology.loops, R.map);

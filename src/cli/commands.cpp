@@ -9,6 +9,7 @@
 #include "slitmap/error.h"
 #include "slitmap/generate.h"
 #include "slitmap/mapped_mesh_io.h"
+#include "slitmap/memory_budget.h"
 #include "slitmap/mesh_io.h"
 #include "slitmap/pipeline.h"
 #include "slitmap/quad_io.h"
@@ -29,9 +30,20 @@ const char* kCommonHelp =
     "                     leave MESH's folder (default: only files inside it are read)\n"
     "  --max-faces N      refuse meshes with more than N triangles (exit 2, before reading them where\n"
     "                     the file states its count)\n"
+    "  --max-memory MB    memory budget (default 80% of RAM): work estimated to need more is\n"
+    "                     refused with exit 2 before the big allocations\n"
     "  --quiet            no progress lines on stderr\n";
 
-const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json", "--max-faces"};
+const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json", "--max-faces",
+                                             "--max-memory"};
+
+// --max-memory MB: the process-wide memory budget (memory_budget.h).
+void readMemoryBudget(const Args& a) {
+  if (!a.has("--max-memory")) return;
+  const double mb = a.getDouble("--max-memory", 0.0);
+  if (!(mb >= 1)) throw InputError("--max-memory must be >= 1 (MB)");
+  setMemoryBudgetMiB(mb);
+}
 
 long maxFaces(const Args& a) {
   if (!a.has("--max-faces")) return 0;
@@ -41,6 +53,7 @@ long maxFaces(const Args& a) {
 }
 
 void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
+  readMemoryBudget(a);
   clean.weld_eps = a.getDouble("--weld", 0.0);
   if (clean.weld_eps < 0) throw InputError("--weld must be >= 0");
   clean.component = a.getInt("--component", -1);
@@ -307,6 +320,7 @@ int cmdGenerate(const std::vector<std::string>& argv) {
   const std::string kind = a.positional()[0];
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   if (out.empty()) throw InputError("generate: -o FILE.obj is required");
+  if (fileExtension(out) != "obj") throw InputError(fileMessage(out, "generate writes OBJ: the output must end in .obj"));
   checkOutputPath(out);
   const double h = a.getDouble("--h", 0.05);
   const long faces = a.getLong("--faces", 20000);

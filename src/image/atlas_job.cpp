@@ -8,6 +8,7 @@
 #include "slitmap/atomic_file.h"
 #include "slitmap/image_io.h"
 #include "slitmap/mapped_mesh_io.h"
+#include "slitmap/memory_budget.h"
 #include "slitmap/report.h"
 
 namespace fs = std::filesystem;
@@ -38,10 +39,19 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   if (req.layout.size < 16 || req.layout.size > 16384)
     throw InputError("--size " + std::to_string(req.layout.size) + " is out of range (16 to 16384)");
 
+  const double texels = double(req.layout.size) * double(req.layout.size);
+  checkMemory(req.map.input, "a " + std::to_string(req.layout.size) + " atlas",
+              estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
   MapRequest mreq = req.map;
   mreq.domain = Domain::Parallel;
   R.map = runSlitMap(mreq, progress);
   const TriMesh& M = R.map.surface.clean.mesh;
+  const double faces = double(M.n_faces());
+  checkMemory(req.map.input,
+              std::string(req.layout.layout == LayoutKind::Even ? "the even layout" : "the atlas") + " of " +
+                  std::to_string(M.n_faces()) + " faces at size " + std::to_string(req.layout.size),
+              (req.layout.layout == LayoutKind::Even ? estimateEvenLayoutBytes(faces) : estimateMapBytes(faces)) +
+                  estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
 
   // The source texture is needed only by the colour bake.
   Image texture;

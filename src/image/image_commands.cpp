@@ -21,6 +21,7 @@
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
 #include "slitmap/image_io.h"
+#include "slitmap/memory_budget.h"
 #include "slitmap/report.h"
 
 using namespace slitmap;
@@ -32,7 +33,8 @@ namespace {
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
                                             "--puncture", "--ordering", "--texture", "--threads", "--surface",
-                                            "--quads", "--level", "--layout", "--max-faces"};
+                                            "--quads", "--level", "--layout", "--max-faces",
+                                            "--max-memory"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
 void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes, bool power_of_two_default) {
@@ -46,6 +48,11 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.map.inner = a.getInt("--inner", 1);
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.map.read.allow_external_files = a.has("--allow-external-files");
+  if (a.has("--max-memory")) {
+    const double mb = a.getDouble("--max-memory", 0.0);
+    if (!(mb >= 1)) throw InputError("--max-memory must be >= 1 (MB)");
+    setMemoryBudgetMiB(mb);
+  }
   if (a.has("--max-faces")) {
     req.map.read.max_faces = a.getInt("--max-faces", 0);
     if (req.map.read.max_faces < 1) throw InputError("--max-faces must be >= 1");
@@ -90,6 +97,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
         "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
         "  --max-faces N   refuse meshes with more than N triangles (as for map)\n"
+        "  --max-memory MB memory budget (as for map; default 80%% of RAM)\n"
         "  --json FILE     the report (map report plus \"atlas\")\n"
         "  --quiet         no progress lines\n");
     return 0;

@@ -12,6 +12,7 @@
 
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
+#include "slitmap/memory_budget.h"
 
 namespace slitmap {
 
@@ -28,6 +29,9 @@ Image readWith(std::unique_ptr<OIIO::ImageInput> in, const std::string& name) {
   const OIIO::ImageSpec spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     throw InputError(fileMessage(name, "image has no pixels"));
+  if (spec.depth > 1) throw InputError(fileMessage(name, "volume images are not supported"));
+  checkMemory(name, "decoding this " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + " image",
+              estimateDecodedImageBytes(double(spec.width) * double(spec.height), spec.nchannels));
   std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
     throw InputError(fileMessage(name, "cannot decode image: " + in->geterror()));
