@@ -12,6 +12,22 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SLITMAP_USE_CHOLMOD "Use SuiteSparse CHOLMOD for the sparse solves" ON)
 option(SLITMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLITMAP_SANITIZE "Instrument everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(SLITMAP_FUZZ "Build the libFuzzer targets (clang; implies SLITMAP_SANITIZE)" OFF)
+
+# Sanitizer and fuzzing builds (tools/sanitize.sh, tools/fuzz.sh): one build directory holds
+# both, every target instrumented, any UB report fatal.
+if(SLITMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SLITMAP_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  set(SLITMAP_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SLITMAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- Dependencies (Debian packages; see tools/setup.sh and ../shared/DEPS.md) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -56,7 +72,10 @@ endforeach()
 
 # -Wno-maybe-uninitialized: GCC 12 false positive on OpenMesh::VectorT, whose default
 # constructor leaves components uninitialized by design (reported inside libstdc++).
-set(SLITMAP_WARNINGS -Wall -Wextra -Wpedantic -Wno-maybe-uninitialized)
+set(SLITMAP_WARNINGS -Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND SLITMAP_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 # ---- Core library: mesh -> topology -> slit map (no OpenImageIO here: it costs 0.36 s/start) ----
 add_library(slitmap_core
@@ -140,4 +159,7 @@ target_compile_options(slitmap_samples PRIVATE ${SLITMAP_WARNINGS})
 if(SLITMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SLITMAP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -44,8 +44,14 @@ std::unique_ptr<Far::TopologyRefiner> makeRefiner(const QuadMesh& Q) {
   return r;
 }
 
+// OpenSubdiv's LimitStencilTableFactory::Create static_casts the LimitStencilTableReal<float>
+// it builds to the derived LimitStencilTable, which that object is not (undefined behaviour,
+// reported by UBSan); the Real<float> factory and table are the same code without the cast.
+using LimitFactory = Far::LimitStencilTableFactoryReal<float>;
+using LimitTable = Far::LimitStencilTableReal<float>;
+
 struct Samples {
-  std::vector<Far::LimitStencilTableFactory::LocationArray> arrays;
+  std::vector<LimitFactory::LocationArray> arrays;
   std::vector<std::vector<float>> s, t;
   std::vector<Eigen::Vector2d> tau;  // per sample, in stencil order
   std::vector<int> face;             // per sample
@@ -81,7 +87,7 @@ Samples gridSamples(const QuadMesh& Q, int n, bool include_corners, SampleFaces 
   }
   for (size_t f = 0; f < Q.quads.size(); ++f) {
     if (S.s[f].empty()) continue;
-    Far::LimitStencilTableFactory::LocationArray a;
+    LimitFactory::LocationArray a;
     a.ptexIdx = int(f);  // a pure quad mesh: one ptex face per face
     a.numLocations = int(S.s[f].size());
     a.s = S.s[f].data();
@@ -150,7 +156,7 @@ CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3
                              const DomainLocator& loc) {
   auto refiner = makeRefiner(Q);
   Samples S = gridSamples(Q, 5, false, SampleFaces::Targets);
-  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  std::unique_ptr<const LimitTable> table(LimitFactory::Create(*refiner, S.arrays));
   const auto& sizes = table->GetSizes();
   const auto& offsets = table->GetOffsets();
   const auto& idx = table->GetControlIndices();
@@ -218,7 +224,7 @@ Cage buildCage(const TriMesh& M, const SlitMap&, const DomainLocator& loc, const
   // Samples: a grid per face including its corners (so every cage vertex's limit point is
   // a row) plus interior points.
   Samples S = gridSamples(Q, std::max(2, opt.samples_per_face), true, SampleFaces::Targets);
-  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  std::unique_ptr<const LimitTable> table(LimitFactory::Create(*refiner, S.arrays));
   const int rows = table->GetNumStencils(), cols = int(Q.points.size());
   C.samples = rows;
   std::vector<Eigen::Triplet<double>> trip;
@@ -314,7 +320,7 @@ Tessellation limitTessellation(const QuadMesh& Q, const std::vector<Eigen::Vecto
   auto refiner = makeRefiner(Q);
   const int n = (1 << level) + 1;
   Samples S = gridSamples(Q, n, true, SampleFaces::All);
-  std::unique_ptr<const Far::LimitStencilTable> table(Far::LimitStencilTableFactory::Create(*refiner, S.arrays));
+  std::unique_ptr<const LimitTable> table(LimitFactory::Create(*refiner, S.arrays));
   const auto& sizes = table->GetSizes();
   const auto& offsets = table->GetOffsets();
   const auto& idx = table->GetControlIndices();

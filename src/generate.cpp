@@ -211,7 +211,10 @@ SourceMesh meshPlanarDomain(const Curve& outer, const std::vector<Curve>& holes,
   for (double y = lo.y() + 0.5 * dy; y < hi.y(); y += dy, ++row) {
     std::vector<V2> line;
     for (double x = lo.x() + (row % 2 ? 0.5 * h : 0.0); x < hi.x(); x += h) {
-      V2 p(x + jitter * h * (uniform01(rng) - 0.5), y + jitter * h * (uniform01(rng) - 0.5));
+      // Two draws in sequence (the order of a constructor's arguments is unspecified: GCC
+      // evaluated the second first, and the committed samples were made that way).
+      const double jy = uniform01(rng), jx = uniform01(rng);
+      V2 p(x + jitter * h * (jx - 0.5), y + jitter * h * (jy - 0.5));
       if (!insidePolygon(curves[0], p)) continue;
       bool ok = true;
       for (size_t k = 1; k < curves.size() && ok; ++k) ok = !insidePolygon(curves[k], p);

@@ -476,9 +476,27 @@ class AsciiPlyCursor {
 };
 
 // --max-faces: refused before anything is allocated for them where the file states its count.
+// A count or index read as a double (PLY lists of any type, OFF's text), as text for an error
+// message without converting values no integer type holds.
+std::string countText(double x) {
+  if (std::abs(x) < 1e15 && x == std::floor(x)) return std::to_string((long long)x);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+// A PLY list length: a whole number from 0 to what is left of the file.
+long plyListLength(double n, size_t remaining, const std::string& path, const std::string& element) {
+  if (!(n >= 0) || n != std::floor(n))
+    throw InputError(fileMessage(path, "bad list length " + countText(n) + " in PLY element '" + element + "'"));
+  if (n > double(remaining))
+    throw InputError(fileMessage(path, "PLY list longer than the file (element '" + element + "')"));
+  return long(n);
+}
+
 void checkFaceLimit(const std::string& path, double faces, long max_faces) {
   if (max_faces > 0 && faces > double(max_faces))
-    throw InputError(fileMessage(path, std::to_string((long long)faces) + " faces exceed --max-faces " + std::to_string(max_faces)));
+    throw InputError(fileMessage(path, countText(faces) + " faces exceed --max-faces " + std::to_string(max_faces)));
 }
 
 // The PLY body, binary (PlyCursor) or ASCII (AsciiPlyCursor): every element count is checked
@@ -516,8 +534,7 @@ void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, Sourc
       for (long r = 0; r < e.count; ++r) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           if (!e.props[k].count_type.empty()) {
-            const long n = long(cur.read(count_types[k]));
-            if (n < 0 || size_t(n) > cur.remaining()) throw InputError(fileMessage(path, "bad list length in the PLY vertex element"));
+            const long n = plyListLength(cur.read(count_types[k]), cur.remaining(), path, e.name);
             for (long j = 0; j < n; ++j) cur.read(types[k]);
             continue;
           }
@@ -538,34 +555,33 @@ void readPlyBody(Cursor& cur, const std::string& path, const PlyHeader& h, Sourc
     for (long r = 0; r < e.count; ++r)
       for (size_t k = 0; k < e.props.size(); ++k) {
         if (e.props[k].count_type.empty()) { cur.read(types[k]); continue; }
-        const long n = long(cur.read(count_types[k]));
-        if (n < 0) throw InputError(fileMessage(path, "negative list length in PLY element '" + e.name + "'"));
-        if (size_t(n) > cur.remaining()) throw InputError(fileMessage(path, "PLY list longer than the file (element '" + e.name + "')"));
+        const long n = plyListLength(cur.read(count_types[k]), cur.remaining(), path, e.name);
         const bool indices = (faces || strips) && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index");
         list.clear();
+        const long nv = long(out.positions.size());
         for (long j = 0; j < n; ++j) {
           const double x = cur.read(types[k]);
-          if (indices) list.push_back(int(x));
+          if (!indices) continue;
+          if (strips && x < 0) {  // a strip restart (-1 by convention)
+            list.push_back(-1);
+            continue;
+          }
+          if (!(x >= 0 && x < double(nv)) || x != std::floor(x))  // before converting: x may be any double
+            throw InputError(fileMessage(path, e.name + " " + std::to_string(r) + " references vertex index " +
+                                                   countText(x) + " out of range (file has " + std::to_string(nv) +
+                                                   " vertices)"));
+          list.push_back(int(x));
         }
         if (!indices) continue;
-        const long nv = long(out.positions.size());
-        auto check = [&](int i) {
-          if (i < 0 || i >= nv)
-            throw InputError(fileMessage(path, e.name + " " + std::to_string(r) + " references vertex index " +
-                                                   std::to_string(i) + " out of range (file has " + std::to_string(nv) +
-                                                   " vertices)"));
-        };
         if (faces) {
           ++out.polygons_read;
           if (list.size() > 3) ++out.polygons_triangulated;
-          for (int i : list) check(i);
           for (size_t j = 1; j + 1 < list.size(); ++j) out.triangles.push_back({list[0], list[j], list[j + 1]});
         } else {
           // Strips restart at -1; the winding alternates along a strip.
           size_t run = 0;
           for (size_t j = 0; j < list.size(); ++j) {
             if (list[j] < 0) { run = 0; continue; }
-            check(list[j]);
             if (++run >= 3) {
               int a = list[j - 2], b = list[j - 1], c = list[j];
               if (run % 2 == 0) std::swap(a, b);
@@ -642,7 +658,7 @@ void readOff(const std::string& path, SourceMesh& out, long max_faces) {
     if (!(counts[i] >= 0) || counts[i] != std::floor(counts[i])) fail("OFF vertex and face counts must be non-negative integers");
   const size_t left = size_t(end - p);
   if (counts[0] > double(left) / 6 || counts[1] > double(left) / 8 || counts[0] * 6 + counts[1] * 8 > double(left))
-    fail("OFF counts (" + std::to_string(long(counts[0])) + " vertices, " + std::to_string(long(counts[1])) +
+    fail("OFF counts (" + countText(counts[0]) + " vertices, " + countText(counts[1]) +
          " faces) exceed what the file holds (truncated file or bad header)");
   checkFaceLimit(path, counts[1], max_faces);
   const size_t nv = size_t(counts[0]), nf = size_t(counts[1]);
@@ -678,7 +694,7 @@ void readOff(const std::string& path, SourceMesh& out, long max_faces) {
     if (cnt > 3) ++out.polygons_triangulated;
     for (double i : idx)
       if (!(i >= 0 && i < double(nv)) || i != std::floor(i))
-        fail("face references vertex index " + std::to_string(long(i)) + " out of range (file has " + std::to_string(nv) + " vertices)");
+        fail("face references vertex index " + countText(i) + " out of range (file has " + std::to_string(nv) + " vertices)");
     for (size_t j = 1; j + 1 < idx.size(); ++j) out.triangles.push_back({int(idx[0]), int(idx[j]), int(idx[j + 1])});
   }
 }
@@ -839,6 +855,14 @@ bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::stri
   return true;
 }
 
+// The accessor an attribute or index list names, which must exist.
+const tinygltf::Accessor& accessorAt(const tinygltf::Model& m, int index, const std::string& path) {
+  if (index < 0 || index >= int(m.accessors.size()))
+    throw InputError(fileMessage(path, "glTF primitive names accessor " + std::to_string(index) + ", the file has " +
+                                           std::to_string(m.accessors.size())));
+  return m.accessors[size_t(index)];
+}
+
 const unsigned char* accessorData(const tinygltf::Model& m, const tinygltf::Accessor& a, size_t& stride,
                                   const std::string& path) {
   if (a.sparse.isSparse) throw InputError(fileMessage(path, "sparse glTF accessors are not supported"));
@@ -948,7 +972,7 @@ bool gltfReadFile(std::vector<unsigned char>* out, std::string* err, const std::
 }
 bool gltfWriteFile(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
 
-void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external) {
+void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, bool allow_external, long max_faces) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepEncodedImage, nullptr);
@@ -974,8 +998,14 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, 
   int texture_image = -1;
   struct Prim { int mesh, prim; Eigen::Matrix4d M; };
   std::vector<Prim> prims;
+  // glTF's nodes form trees (a node has at most one parent): a node reached twice would make
+  // a hostile file's few bytes expand exponentially, so it is refused.
+  std::vector<char> seen(model.nodes.size(), 0);
   std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node, const Eigen::Matrix4d& parent, int depth) {
     if (node < 0 || node >= int(model.nodes.size()) || depth > 64) return;
+    if (seen[size_t(node)])
+      throw InputError(fileMessage(path, "glTF node " + std::to_string(node) + " is reached twice (the node hierarchy must be a tree)"));
+    seen[size_t(node)] = 1;
     const auto& n = model.nodes[node];
     Eigen::Matrix4d M = parent * nodeMatrix(n);
     if (n.mesh >= 0 && n.mesh < int(model.meshes.size()))
@@ -998,9 +1028,16 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, 
       continue;  // points and lines carry no surface
     auto pos_it = prim.attributes.find("POSITION");
     if (pos_it == prim.attributes.end()) continue;
-    const auto& pa = model.accessors.at(size_t(pos_it->second));
+    const auto& pa = accessorAt(model, pos_it->second, path);
     size_t pstride;
     const unsigned char* pdata = accessorData(model, pa, pstride, path);
+    // Meshes instanced by several nodes are read once per instance: bound the total early.
+    const double corners = double(prim.indices >= 0 ? accessorAt(model, prim.indices, path).count : pa.count);
+    const bool list = prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1;
+    const double tris_after = double(out.triangles.size()) + (list ? corners / 3 : std::max(0.0, corners - 2));
+    checkFaceLimit(path, tris_after, max_faces);
+    checkMemory(path, "the glTF scene's instanced geometry",
+                estimateMapBytes(std::max(tris_after, double(out.positions.size() + pa.count) / 2)));
     const size_t base = out.positions.size();
     for (size_t i = 0; i < pa.count; ++i) {
       double xyz[4] = {0, 0, 0, 1};
@@ -1010,7 +1047,7 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, 
     }
     std::vector<Eigen::Vector2f> uv;
     if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-      const auto& a = model.accessors.at(size_t(it->second));
+      const auto& a = accessorAt(model, it->second, path);
       size_t st;
       const unsigned char* d = accessorData(model, a, st, path);
       if (a.count != pa.count) throw InputError(fileMessage(path, "TEXCOORD_0 and POSITION counts differ"));
@@ -1024,7 +1061,7 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, 
       any_uv = true;
     }
     if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
-      const auto& a = model.accessors.at(size_t(it->second));
+      const auto& a = accessorAt(model, it->second, path);
       size_t st;
       const unsigned char* d = accessorData(model, a, st, path);
       if (a.count != pa.count) throw InputError(fileMessage(path, "COLOR_0 and POSITION counts differ"));
@@ -1038,15 +1075,19 @@ void readGltf(const std::string& path, const std::string& ext, SourceMesh& out, 
     }
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
-      const auto& a = model.accessors.at(size_t(prim.indices));
+      const auto& a = accessorAt(model, prim.indices, path);
       size_t st;
       const unsigned char* d = accessorData(model, a, st, path);
+      if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+          a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        throw InputError(fileMessage(path, "glTF indices must be unsigned integers"));
       idx.resize(a.count);
       for (size_t i = 0; i < a.count; ++i) {
         double v[4] = {0};
         readElement(a, d, st, i, v);
-        if (v[0] < 0 || v[0] >= double(pa.count))
-          throw InputError(fileMessage(path, "index " + std::to_string(long(v[0])) + " out of range (primitive has " +
+        if (!(v[0] >= 0 && v[0] < double(pa.count)))
+          throw InputError(fileMessage(path, "index " + countText(v[0]) + " out of range (primitive has " +
                                                  std::to_string(pa.count) + " vertices)"));
         idx[i] = uint32_t(v[0]);
       }
@@ -1113,7 +1154,7 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
   SourceMesh out;
   out.path = path;
   out.format = ext;
-  if (ext == "gltf" || ext == "glb") readGltf(path, ext, out, opt.allow_external_files);
+  if (ext == "gltf" || ext == "glb") readGltf(path, ext, out, opt.allow_external_files, opt.max_faces);
   else readOtherFormats(path, ext, out, opt.allow_external_files, opt.max_faces);
 
   if (out.positions.empty()) throw InputError(fileMessage(path, "mesh has no vertices"));

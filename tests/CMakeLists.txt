@@ -32,6 +32,8 @@ slitmap_test(test_even_layout)
 target_link_libraries(test_even_layout PRIVATE slitmap_image)
 slitmap_test(test_memory_budget)
 target_link_libraries(test_memory_budget PRIVATE slitmap_image)
+slitmap_test(test_fuzz_regressions)
+target_link_libraries(test_fuzz_regressions PRIVATE slitmap_image)
 
 # samples/ is reproducible: regenerating it gives the committed bytes.
 add_test(NAME Samples.RegenerateIdentical

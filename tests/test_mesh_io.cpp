@@ -123,6 +123,14 @@ TEST(MeshIo, PlyTristripsAreRead) {
                                   .cross(m.positions[size_t(t[2])] - m.positions[size_t(t[0])]);
     EXPECT_GT(n.z(), 0);
   }
+  // ASCII, with a restart (-1) between two strips: 0 1 2 | 1 3 2 -> (0,1,2) and (1,3,2).
+  writeText(dir / "a.ply",
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            "element tristrips 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0\n1 0 0\n0 1 0\n1 1 0\n7 0 1 2 -1 1 3 2\n");
+  m = readMesh((dir / "a.ply").string());
+  ASSERT_EQ(m.triangles.size(), 2u);
+  EXPECT_EQ(m.triangles[1], (std::array<int, 3>{1, 3, 2}));
 }
 
 TEST(MeshIo, OffAndStl) {

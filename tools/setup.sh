@@ -9,6 +9,7 @@ PKGS=(
   libsuitesparse-dev libopenblas0-pthread nlohmann-json3-dev openimageio-tools
   chromium
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev python3   # tools/sanitize.sh and tools/fuzz.sh (libFuzzer, ASan, UBSan)
 )
 
 SUDO=""

@@ -1,0 +1,16 @@
+# libFuzzer targets (configure with CXX=clang++ -DSLITMAP_FUZZ=ON; tools/fuzz.sh does it).
+function(slitmap_fuzzer name source)
+  add_executable(${name} ${source} ${CMAKE_SOURCE_DIR}/src/cli/single_thread_env.cpp)
+  target_link_libraries(${name} PRIVATE slitmap_core)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_options(${name} PRIVATE ${SLITMAP_WARNINGS})
+endfunction()
+
+foreach(fmt obj ply off stl gltf glb)
+  slitmap_fuzzer(fuzz_${fmt} fuzz_reader.cpp)
+  target_compile_definitions(fuzz_${fmt} PRIVATE SLITMAP_FUZZ_EXT="${fmt}")
+endforeach()
+slitmap_fuzzer(fuzz_mtl fuzz_mtl.cpp)
+slitmap_fuzzer(fuzz_info fuzz_info.cpp)
+slitmap_fuzzer(fuzz_texture fuzz_texture.cpp)
+target_link_libraries(fuzz_texture PRIVATE slitmap_image)

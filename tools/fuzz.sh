@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang 14, ASan + UBSan, tests/fuzz) in build-fuzz and runs
+# each for a fixed budget. Fails on any crash, sanitizer report, leak, timeout (> 5 s per
+# input) or out-of-memory (> 2 GB); the input that did it is kept in build-fuzz/fuzz/findings/.
+#
+# usage: tools/fuzz.sh [SECONDS] [TARGET...]
+#   SECONDS  budget per target (default 30)
+#   TARGET   obj ply off stl gltf glb mtl texture info (default: all)
+# env: FUZZ_RUNS=N  also stop a target after N executions (the README's long run: 1000000)
+#      FUZZ_JOBS=J  parallel processes for the cmake build (default 2)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-30}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(obj ply off stl gltf glb mtl texture info)
+
+if [ ! -f build-fuzz/CMakeCache.txt ]; then
+  CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLITMAP_FUZZ=ON >/dev/null
+fi
+cmake --build build-fuzz -j"${FUZZ_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null
+
+work=build-fuzz/fuzz
+rm -rf "$work/seeds"
+python3 tests/fuzz/make_seeds.py "$work/seeds"
+mkdir -p "$work/seeds/texture" "$work/seeds/info"
+cp samples/face_shell_albedo.png "$work/seeds/texture/albedo.png"
+if command -v oiiotool >/dev/null; then
+  oiiotool --pattern checker:width=4:height=4 16x8 3 -d uint8 -o "$work/seeds/texture/checker.jpg" >/dev/null
+  oiiotool --pattern fill:top=0,0,0,1:bottom=1,1,1,0 8x8 4 -d uint16 -o "$work/seeds/texture/rgba16.png" >/dev/null
+  oiiotool --pattern constant:color=0.5 4x4 1 -d uint8 -o "$work/seeds/texture/grey.png" >/dev/null
+fi
+
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=0
+export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+status=0
+printf '| target | executions | seconds | exec/s | corpus | result |\n|---|---|---|---|---|---|\n' >"$work/summary.md"
+for t in "${targets[@]}"; do
+  corpus="$work/corpus/$t"
+  findings="$work/findings/$t"
+  mkdir -p "$corpus" "$findings"
+  args=(-max_total_time="$secs" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1
+        -artifact_prefix="$findings/")
+  [ -z "${FUZZ_RUNS:-}" ] || args+=(-runs="$FUZZ_RUNS")
+  log="$work/$t.log"
+  start=$(date +%s)
+  # The texture target's leak suppression matches frames inside OpenImageIO: those need the
+  # slow unwinder (the Debian libraries have no frame pointers).
+  unwind=""
+  [ "$t" != texture ] || unwind=":fast_unwind_on_malloc=0"
+  dirs=("$corpus" "$work/seeds/$t")
+  [ ! -d tests/fuzz/regressions/"$t" ] || dirs+=(tests/fuzz/regressions/"$t")
+  if ASAN_OPTIONS="$ASAN_OPTIONS$unwind" build-fuzz/tests/fuzz/fuzz_"$t" "${args[@]}" "${dirs[@]}" >"$log" 2>&1; then
+    result=clean
+  else
+    result="FINDING (see $log, $findings)"
+    status=1
+  fi
+  elapsed=$(( $(date +%s) - start ))
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  size=$(ls "$corpus" | wc -l)
+  printf '| %s | %s | %s | %s | %s | %s |\n' "$t" "${runs:-?}" "$elapsed" "${rate:-?}" "$size" "$result" >>"$work/summary.md"
+done
+cat "$work/summary.md"
+exit $status
