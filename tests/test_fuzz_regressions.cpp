@@ -59,7 +59,9 @@ TEST(FuzzRegressions, TextureBytesAreInputErrors) {
     TextureRef ref;
     ref.bytes.assign(bytes.begin(), bytes.end());
     ref.mime = "image/png";
+    const auto t0 = std::chrono::steady_clock::now();
     EXPECT_THROW(readColorTexture(ref, "fuzz.glb"), InputError) << entry.path();
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0) << entry.path();
     ++cases;
   }
   EXPECT_GE(cases, 1);

@@ -8,6 +8,7 @@
 #   TARGET   obj ply off stl gltf glb mtl texture info (default: all)
 # env: FUZZ_RUNS=N  also stop a target after N executions (the README's long run: 1000000)
 #      FUZZ_JOBS=J  parallel processes for the cmake build (default 2)
+#      FUZZ_WORK=DIR  seeds, corpora, logs and findings (default build-fuzz/fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-30}
@@ -20,7 +21,7 @@ if [ ! -f build-fuzz/CMakeCache.txt ]; then
 fi
 cmake --build build-fuzz -j"${FUZZ_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null
 
-work=build-fuzz/fuzz
+work=${FUZZ_WORK:-build-fuzz/fuzz}
 rm -rf "$work/seeds"
 python3 tests/fuzz/make_seeds.py "$work/seeds"
 mkdir -p "$work/seeds/texture" "$work/seeds/info"
@@ -45,10 +46,12 @@ for t in "${targets[@]}"; do
   [ -z "${FUZZ_RUNS:-}" ] || args+=(-runs="$FUZZ_RUNS")
   log="$work/$t.log"
   start=$(date +%s)
-  # The texture target's leak suppression matches frames inside OpenImageIO: those need the
-  # slow unwinder (the Debian libraries have no frame pointers).
+  # The texture target runs without leak detection: OpenImageIO 2.4 leaks 31 bytes per
+  # corrupt PNG (tests/fuzz/lsan.supp), and matching that suppression needs the slow unwinder,
+  # which cut the target to 14 executions/s. Leaks in slitmap's texture code are still caught
+  # by tools/sanitize.sh, which runs the texture tests with the suppression.
   unwind=""
-  [ "$t" != texture ] || unwind=":fast_unwind_on_malloc=0"
+  [ "$t" != texture ] || unwind=":detect_leaks=0"
   dirs=("$corpus" "$work/seeds/$t")
   [ ! -d tests/fuzz/regressions/"$t" ] || dirs+=(tests/fuzz/regressions/"$t")
   if ASAN_OPTIONS="$ASAN_OPTIONS$unwind" build-fuzz/tests/fuzz/fuzz_"$t" "${args[@]}" "${dirs[@]}" >"$log" 2>&1; then

@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cctype>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "slitmap/atomic_file.h"
 #include "slitmap/error.h"
@@ -59,6 +62,44 @@ Image toLinearRgb(const Image& raw, bool srgb) {
   return out;
 }
 
+// PNG chunk structure, checked before OpenImageIO sees the bytes: every chunk header
+// (length, four-letter type) must lie inside the file with its data and CRC, up to IEND. A
+// 355-byte PNG whose last tEXt chunk is cut short kept OpenImageIO 2.4 + libpng busy for
+// 11.6 s (found by fuzz_texture; `oiiotool --info` takes as long); walking the headers takes
+// microseconds. `at(offset, buf, len)` reads len bytes at offset, false past the end.
+template <class ReadAt>
+void checkPngChunks(ReadAt at, size_t size, const std::string& name) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  unsigned char b[8];
+  if (size < 8 || !at(0, b, 8) || std::memcmp(b, kSig, 8) != 0) return;  // not a PNG: OIIO decides
+  size_t off = 8;
+  for (int chunk = 0;; ++chunk) {
+    if (size - off < 12 || !at(off, b, 8))
+      throw InputError(fileMessage(name, "truncated PNG (no IEND chunk after " + std::to_string(chunk) + " chunks)"));
+    const uint32_t len = uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | uint32_t(b[3]);
+    for (int k = 4; k < 8; ++k)
+      if (!std::isalpha(b[k])) throw InputError(fileMessage(name, "corrupt PNG (bad chunk type at byte " + std::to_string(off) + ")"));
+    if (len > 0x7fffffffu || size_t(len) > size - off - 12)
+      throw InputError(fileMessage(name, "truncated PNG (chunk " + std::string(b + 4, b + 8) + " at byte " +
+                                             std::to_string(off) + " claims " + std::to_string(len) + " bytes)"));
+    if (std::memcmp(b + 4, "IEND", 4) == 0) return;
+    off += 12 + size_t(len);
+  }
+}
+
+void checkPngFile(const std::string& path) {
+  std::error_code ec;
+  std::ifstream file(path, std::ios::binary);
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!file || ec) return;  // OpenImageIO reports it
+  checkPngChunks(
+      [&](size_t off, unsigned char* buf, size_t len) {
+        file.seekg(std::streamoff(off));
+        return bool(file.read(reinterpret_cast<char*>(buf), std::streamsize(len)));
+      },
+      size_t(size), path);
+}
+
 }  // namespace
 
 Image readColorTexture(const TextureRef& ref, const std::string& context) {
@@ -70,10 +111,18 @@ Image readColorTexture(const TextureRef& ref, const std::string& context) {
     if (ext.empty()) {  // sniff
       ext = ref.bytes.size() > 3 && ref.bytes[0] == 0xFF && ref.bytes[1] == 0xD8 ? "jpg" : "png";
     }
+    const auto* data = ref.bytes.data();
+    checkPngChunks(
+        [&](size_t off, unsigned char* buf, size_t len) {
+          std::memcpy(buf, data + off, len);
+          return true;
+        },
+        ref.bytes.size(), name);
     in = OIIO::ImageInput::open("embedded." + ext, nullptr, &mem);
   } else {
     std::error_code ec;
     if (!std::filesystem::exists(ref.path, ec)) throw InputError(fileMessage(ref.path, "texture file not found"));
+    checkPngFile(ref.path);
     in = OIIO::ImageInput::open(ref.path);
   }
   if (!in) throw InputError(fileMessage(name, "cannot read texture: " + OIIO::geterror()));
@@ -85,6 +134,7 @@ Image readColorTexture(const TextureRef& ref, const std::string& context) {
 Image readImageRaw(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(fileMessage(path, "no such file"));
+  checkPngFile(path);
   return readWith(OIIO::ImageInput::open(path), path);
 }
 
