@@ -41,7 +41,7 @@ void checkMemory(const std::string& file, const std::string& what, double bytes)
   }
 }
 
-// Measured peaks (generated sheets, README "Limits"): map 0.70-0.73 KB per face at 62k-1M
+// Measured peaks (generated sheets, docs/reliability.md "Limits"): map 0.70-0.73 KB per face at 62k-1M
 // faces, even-layout atlas 2.5 KB per face at 1M, the atlas images 18 bytes per texel with one bake and 44 with three at 4096-8192 (buffers, encoders).
 // The factors below leave 30-40% headroom.
 double estimateReadBytes(double file_bytes) { return kFixed + 2.0 * file_bytes; }

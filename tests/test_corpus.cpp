@@ -1,6 +1,6 @@
 // The real scans of ../shared/meshes (MANIFEST.md): every one maps, with exact levels,
 // solver residuals and fluxes checked, and its quality printed. Fold counts are bounded by
-// the numbers measured when this test was written (README, "Limitations"): the target is
+// the numbers measured when this test was written (docs/limitations.md): the target is
 // zero, and a regression above these bounds fails.
 #include <cmath>
 

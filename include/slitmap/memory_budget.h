@@ -3,7 +3,7 @@
 //
 // The budget is a process-wide setting (like an rlimit): `--max-memory MB` sets it, the
 // default is 80% of the physical memory. The estimates are upper bounds fitted to measured
-// peaks (README "Limits"): per face of the cleaned mesh for the map (CHOLMOD's factor
+// peaks (docs/reliability.md, "Limits"): per face of the cleaned mesh for the map (CHOLMOD's factor
 // included) and for the even layout, per texel for the atlas images, per pixel for a
 // decoded texture, and twice the file size for reading a mesh.
 #pragma once

@@ -48,7 +48,7 @@ void prepareSurface(const std::string& input, const CleanOptions& clean, const T
                     Progress& progress, PreparedSurface& out, const ReadOptions& read = {});
 MapResult runSlitMap(const MapRequest& request, Progress& progress);
 
-// The texture coordinates of the output (README "Conventions"):
+// The texture coordinates of the output (docs/formats.md "Conventions"):
 //  parallel: U = v / 2 pi, V = u / log rho  (gamma_0 at V = 0, gamma_1 at V = 1);
 //  circular: U = (Re phi + 1) / 2, V = (Im phi + 1) / 2.
 std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau, double log_rho, Domain domain);

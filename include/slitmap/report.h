@@ -1,4 +1,4 @@
-// JSON reports of `slitmap info` and `slitmap map` (schema in README, "JSON report").
+// JSON reports of `slitmap info` and `slitmap map` (schema in docs/cli.md, "JSON report").
 #pragma once
 
 #include <nlohmann/json.hpp>
