@@ -77,65 +77,75 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND SLITMAP_WARNINGS -Wno-maybe-uninitialized)
 endif()
 
-# ---- Core library: mesh -> topology -> slit map (no OpenImageIO here: it costs 0.36 s/start) ----
-add_library(slitmap_core
-  src/error.cpp
-  src/atomic_file.cpp
-  src/progress.cpp
-  src/mesh.cpp
-  src/mesh_io.cpp
-  src/mesh_clean.cpp
-  src/topology.cpp
-  src/sparse_solver.cpp
-  src/cotan_laplacian.cpp
-  src/slit_map.cpp
-  src/map_quality.cpp
-  src/mapped_mesh_io.cpp
-  src/pipeline.cpp
-  src/report.cpp
-  src/generate.cpp
-  src/image.cpp
-  src/uv_stretch.cpp
-  src/even_layout.cpp
-  src/fold_untangle.cpp
-  src/file_refs.cpp
-  src/memory_budget.cpp
-  src/atlas_layout.cpp
-  src/bake.cpp
-  src/domain_locator.cpp
-  src/grid_spacing.cpp
-  src/pole_cap.cpp
-  src/quad_mesh.cpp
-  src/quad_remesh.cpp
-  src/quad_quality.cpp
-  src/quad_io.cpp
-  src/cage.cpp
-)
-set_target_properties(slitmap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(slitmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slitmap_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json slitmap_opensubdiv ${CMAKE_DL_LIBS}
-                                   PRIVATE TinyGLTF::TinyGLTF)
-target_compile_options(slitmap_core PRIVATE ${SLITMAP_WARNINGS})
-target_compile_definitions(slitmap_core PUBLIC _USE_MATH_DEFINES
-  SLITMAP_VERSION="${PROJECT_VERSION}")
+# ---- Libraries, one per stage (docs/architecture.md) ----
+# Each stage links only the stages below it, so a call that runs upward does not link;
+# tools/check_layers.py (a test) also refuses an upward #include.
+#   util < io < repair < map < atlas, quad < cage < jobs (core) ; image, gltf, jobs (image module)
+function(slitmap_stage name)
+  add_library(slitmap_${name} STATIC ${ARGN})
+  set_target_properties(slitmap_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(slitmap_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_options(slitmap_${name} PRIVATE ${SLITMAP_WARNINGS})
+  target_compile_definitions(slitmap_${name} PUBLIC _USE_MATH_DEFINES SLITMAP_VERSION="${PROJECT_VERSION}")
+endfunction()
+
+slitmap_stage(util src/util/error.cpp src/util/atomic_file.cpp src/util/progress.cpp src/util/memory_budget.cpp
+  src/util/mesh.cpp src/util/image.cpp)
+target_link_libraries(slitmap_util PUBLIC Eigen3::Eigen OpenMeshCore)
+
+slitmap_stage(io src/io/mesh_io.cpp src/io/file_refs.cpp src/io/generate.cpp)
+target_link_libraries(slitmap_io PUBLIC slitmap_util PRIVATE TinyGLTF::TinyGLTF)
+
+slitmap_stage(repair src/repair/mesh_clean.cpp src/repair/topology.cpp)
+target_link_libraries(slitmap_repair PUBLIC slitmap_io)
+
+slitmap_stage(map src/map/cotan_laplacian.cpp src/map/sparse_solver.cpp src/map/slit_map.cpp src/map/map_quality.cpp
+  src/map/domain_locator.cpp src/map/mapped_mesh_io.cpp)
+target_link_libraries(slitmap_map PUBLIC slitmap_repair ${CMAKE_DL_LIBS})
 if(SLITMAP_HAVE_CHOLMOD)
-  target_include_directories(slitmap_core PRIVATE ${CHOLMOD_INCLUDE_DIR})
-  target_link_libraries(slitmap_core PRIVATE ${CHOLMOD_LIBRARY})
-  target_compile_definitions(slitmap_core PRIVATE SLITMAP_HAVE_CHOLMOD=1)
+  target_include_directories(slitmap_map PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(slitmap_map PUBLIC ${CHOLMOD_LIBRARY})
+  target_compile_definitions(slitmap_map PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
-# ---- Image module (OpenImageIO): loaded by the CLI only for atlas/diff ----
-add_library(slitmap_image SHARED src/image/image_io.cpp src/image/atlas_job.cpp src/image/gltf_export.cpp
-  src/image/export_job.cpp src/image/image_commands.cpp src/cli/args.cpp)
+slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/fold_untangle.cpp
+  src/atlas/atlas_layout.cpp src/atlas/bake.cpp)
+target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
+
+slitmap_stage(quad src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp
+  src/quad/quad_quality.cpp src/quad/quad_io.cpp)
+target_link_libraries(slitmap_quad PUBLIC slitmap_map)
+
+slitmap_stage(cage src/cage/cage.cpp)
+target_link_libraries(slitmap_cage PUBLIC slitmap_quad slitmap_opensubdiv)
+
+# The jobs of the core: `map` as one call, the JSON reports.
+slitmap_stage(jobs src/jobs/pipeline.cpp src/jobs/report.cpp)
+target_link_libraries(slitmap_jobs PUBLIC slitmap_cage slitmap_atlas nlohmann_json::nlohmann_json)
+
+# Everything up to the bakes, without OpenImageIO (its libraries cost 0.36 s per start).
+add_library(slitmap_core INTERFACE)
+target_link_libraries(slitmap_core INTERFACE slitmap_jobs)
+
+# ---- Image module (OpenImageIO, glTF, the atlas/export jobs): loaded by the CLI only for
+# atlas, diff, export and run ----
+add_library(slitmap_image SHARED src/image/image_io.cpp src/gltf/gltf_export.cpp src/jobs/atlas_job.cpp
+  src/jobs/export_job.cpp)
 target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
                                     PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The image commands' flag parsing (CLI code), as a module the executable loads.
+add_library(slitmap_image_cli MODULE src/cli/image_commands.cpp src/cli/args.cpp)
+target_link_libraries(slitmap_image_cli PRIVATE slitmap_image)
+target_compile_options(slitmap_image_cli PRIVATE ${SLITMAP_WARNINGS})
+set_target_properties(slitmap_image_cli PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} PREFIX "lib")
+
 # ---- Command-line tool (thin over the library) ----
 add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/commands.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})
-add_dependencies(slitmap slitmap_image)
+add_dependencies(slitmap slitmap_image_cli)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})
 
 # ---- Benchmark and sample generator ----

@@ -1,11 +1,11 @@
 // Runs clean -> topology -> slit map on a generated mesh, in memory.
 #pragma once
 
-#include "slitmap/generate.h"
-#include "slitmap/map_quality.h"
-#include "slitmap/mesh_clean.h"
-#include "slitmap/slit_map.h"
-#include "slitmap/topology.h"
+#include "slitmap/io/generate.h"
+#include "slitmap/map/map_quality.h"
+#include "slitmap/repair/mesh_clean.h"
+#include "slitmap/map/slit_map.h"
+#include "slitmap/repair/topology.h"
 
 namespace slitmap::test {
 

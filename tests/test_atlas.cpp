@@ -6,10 +6,10 @@
 #include <random>
 
 #include "map_fixture.h"
-#include "slitmap/atlas_job.h"
-#include "slitmap/domain_locator.h"
-#include "slitmap/error.h"
-#include "slitmap/image_io.h"
+#include "slitmap/jobs/atlas_job.h"
+#include "slitmap/map/domain_locator.h"
+#include "slitmap/util/error.h"
+#include "slitmap/image/image_io.h"
 #include "test_util.h"
 #include <nlohmann/json.hpp>
 

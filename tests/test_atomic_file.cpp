@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "slitmap/atomic_file.h"
+#include "slitmap/util/atomic_file.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -2,7 +2,7 @@
 // good input gives byte-identical output on repeated runs.
 #include <nlohmann/json.hpp>
 
-#include "slitmap/generate.h"
+#include "slitmap/io/generate.h"
 #include "test_util.h"
 
 using namespace slitmap;

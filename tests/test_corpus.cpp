@@ -4,7 +4,7 @@
 // zero, and a regression above these bounds fails.
 #include <cmath>
 
-#include "slitmap/pipeline.h"
+#include "slitmap/jobs/pipeline.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "map_fixture.h"
-#include "slitmap/atlas_job.h"
-#include "slitmap/error.h"
-#include "slitmap/mesh_io.h"
+#include "slitmap/jobs/atlas_job.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/mesh_io.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -5,9 +5,9 @@
 
 #include <filesystem>
 
-#include "slitmap/error.h"
-#include "slitmap/file_refs.h"
-#include "slitmap/mesh_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/file_refs.h"
+#include "slitmap/io/mesh_io.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "slitmap/fold_untangle.h"
+#include "slitmap/atlas/fold_untangle.h"
 
 using namespace slitmap;
 

@@ -7,8 +7,8 @@
 #include <chrono>
 #include <filesystem>
 
-#include "slitmap/error.h"
-#include "slitmap/image_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/image/image_io.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "slitmap/error.h"
-#include "slitmap/image_io.h"
-#include "slitmap/memory_budget.h"
+#include "slitmap/util/error.h"
+#include "slitmap/image/image_io.h"
+#include "slitmap/util/memory_budget.h"
 #include "test_util.h"
 
 using namespace slitmap;

@@ -1,6 +1,6 @@
 // Cleaning: each defect of real scans is fixed and counted.
-#include "slitmap/error.h"
-#include "slitmap/mesh_clean.h"
+#include "slitmap/util/error.h"
+#include "slitmap/repair/mesh_clean.h"
 #include "test_util.h"
 
 using namespace slitmap;

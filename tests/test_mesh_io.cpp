@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "slitmap/error.h"
-#include "slitmap/mesh_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/mesh_io.h"
 #include "test_util.h"
 
 using namespace slitmap;

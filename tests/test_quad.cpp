@@ -3,13 +3,13 @@
 #include <cmath>
 
 #include "map_fixture.h"
-#include "slitmap/domain_locator.h"
-#include "slitmap/error.h"
-#include "slitmap/mesh_io.h"
-#include "slitmap/pipeline.h"
-#include "slitmap/quad_io.h"
-#include "slitmap/quad_quality.h"
-#include "slitmap/quad_remesh.h"
+#include "slitmap/map/domain_locator.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/mesh_io.h"
+#include "slitmap/jobs/pipeline.h"
+#include "slitmap/quad/quad_io.h"
+#include "slitmap/quad/quad_quality.h"
+#include "slitmap/quad/quad_remesh.h"
 #include "test_util.h"
 #include <set>
 
@@ -326,7 +326,7 @@ TEST(Quad, CrowdedScansGetUnflippedQuadsByGrading) {
   }
 }
 
-#include "slitmap/cage.h"
+#include "slitmap/cage/cage.h"
 
 namespace {
 // Reads the cage OBJ slitmap wrote (v and 4-index f lines).

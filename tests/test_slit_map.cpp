@@ -5,8 +5,8 @@
 #include <map>
 
 #include "map_fixture.h"
-#include "slitmap/domain_locator.h"
-#include "slitmap/error.h"
+#include "slitmap/map/domain_locator.h"
+#include "slitmap/util/error.h"
 #include "test_util.h"
 
 using namespace slitmap;

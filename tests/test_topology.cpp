@@ -2,10 +2,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "slitmap/error.h"
-#include "slitmap/generate.h"
-#include "slitmap/mesh_clean.h"
-#include "slitmap/topology.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/generate.h"
+#include "slitmap/repair/mesh_clean.h"
+#include "slitmap/repair/topology.h"
 #include "test_util.h"
 
 using namespace slitmap;

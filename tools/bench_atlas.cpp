@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "slitmap/atlas_job.h"
-#include "slitmap/export_job.h"
-#include "slitmap/generate.h"
-#include "slitmap/image_io.h"
+#include "slitmap/jobs/atlas_job.h"
+#include "slitmap/jobs/export_job.h"
+#include "slitmap/io/generate.h"
+#include "slitmap/image/image_io.h"
 #include "bench_child.h"
 
 using namespace slitmap;

@@ -21,11 +21,11 @@
 #include <unistd.h>
 #include <vector>
 
-#include "slitmap/cotan_laplacian.h"
-#include "slitmap/generate.h"
-#include "slitmap/pipeline.h"
+#include "slitmap/map/cotan_laplacian.h"
+#include "slitmap/io/generate.h"
+#include "slitmap/jobs/pipeline.h"
 #include "bench_child.h"
-#include "slitmap/sparse_solver.h"
+#include "slitmap/map/sparse_solver.h"
 
 using namespace slitmap;
 using slitmap::bench::measureInChild;

@@ -47,7 +47,9 @@ def strip(x):
     if isinstance(x, list):
         return [strip(v) for v in x]
     return x
+root = str(pathlib.Path(sys.argv[1]).resolve())
 for p in pathlib.Path(sys.argv[1]).rglob("*.json"):
-    p.write_text(json.dumps(strip(json.loads(p.read_text())), indent=1, sort_keys=True) + "\n")
+    text = p.read_text().replace(root, "OUT").replace(sys.argv[1].rstrip("/"), "OUT")
+    p.write_text(json.dumps(strip(json.loads(text)), indent=1, sort_keys=True) + "\n")
 PY
 echo "check_outputs: $(find "$out" -type f | wc -l) files in $out"

@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "slitmap/atomic_file.h"
-#include "slitmap/generate.h"
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/io/generate.h"
 
 using namespace slitmap;
 

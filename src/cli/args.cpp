@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "slitmap/error.h"
+#include "slitmap/util/error.h"
 
 namespace slitmap::cli {
 

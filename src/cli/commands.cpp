@@ -5,18 +5,18 @@
 #include <sstream>
 
 #include "args.h"
-#include "slitmap/atomic_file.h"
-#include "slitmap/error.h"
-#include "slitmap/generate.h"
-#include "slitmap/mapped_mesh_io.h"
-#include "slitmap/memory_budget.h"
-#include "slitmap/mesh_io.h"
-#include "slitmap/pipeline.h"
-#include "slitmap/quad_io.h"
-#include "slitmap/quad_quality.h"
-#include "slitmap/quad_remesh.h"
-#include "slitmap/cage.h"
-#include "slitmap/report.h"
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/generate.h"
+#include "slitmap/map/mapped_mesh_io.h"
+#include "slitmap/util/memory_budget.h"
+#include "slitmap/io/mesh_io.h"
+#include "slitmap/jobs/pipeline.h"
+#include "slitmap/quad/quad_io.h"
+#include "slitmap/quad/quad_quality.h"
+#include "slitmap/quad/quad_remesh.h"
+#include "slitmap/cage/cage.h"
+#include "slitmap/jobs/report.h"
 
 namespace slitmap::cli {
 

@@ -7,7 +7,7 @@
 #include <exception>
 #include <new>
 
-#include "slitmap/error.h"
+#include "slitmap/util/error.h"
 
 namespace slitmap::cli {
 

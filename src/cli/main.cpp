@@ -13,7 +13,7 @@
 
 #include "commands.h"
 #include "guard.h"
-#include "slitmap/error.h"
+#include "slitmap/util/error.h"
 
 namespace {
 
@@ -33,13 +33,14 @@ const char* kUsage =
     "  cage MESH -o C  OpenSubdiv Catmull-Clark cage fitted to the scan (+ limit surface)\n"
     "  generate KIND   procedural meshes (samples, tests, benchmarks)\n";
 
-// Runs an image command from libslitmap_image.so, found next to this executable.
+// Runs an image command from libslitmap_image_cli.so (flag parsing of the image commands,
+// over libslitmap_image.so), found next to this executable.
 int runImageCommand(const std::string& cmd, const std::vector<std::string>& args) {
   char self[4096];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
   std::string dir = n > 0 ? std::string(self, size_t(n)) : std::string(".");
   dir = dir.substr(0, dir.find_last_of('/'));
-  const std::string lib = dir + "/libslitmap_image.so";
+  const std::string lib = dir + "/libslitmap_image_cli.so";
   void* h = dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) {
     std::fprintf(stderr, "slitmap: internal error: cannot load %s: %s\n", lib.c_str(), dlerror());

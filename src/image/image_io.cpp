@@ -1,4 +1,4 @@
-#include "slitmap/image_io.h"
+#include "slitmap/image/image_io.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
@@ -13,9 +13,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "slitmap/atomic_file.h"
-#include "slitmap/error.h"
-#include "slitmap/memory_budget.h"
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/util/error.h"
+#include "slitmap/util/memory_budget.h"
 
 namespace slitmap {
 

@@ -1,9 +1,9 @@
 // libFuzzer target for the whole `slitmap info` path: read, clean, topology (genus, cuts,
 // boundary loops) and both reports. The first byte picks the format, the rest is the file.
 #include "fuzz_input.h"
-#include "slitmap/error.h"
-#include "slitmap/pipeline.h"
-#include "slitmap/report.h"
+#include "slitmap/util/error.h"
+#include "slitmap/jobs/pipeline.h"
+#include "slitmap/jobs/report.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace slitmap;

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <string>
 
-#include "slitmap/memory_budget.h"
+#include "slitmap/util/memory_budget.h"
 
 namespace slitmap::fuzz {
 

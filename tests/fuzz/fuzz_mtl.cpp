@@ -1,7 +1,7 @@
 // libFuzzer target for the MTL reader: a fixed textured triangle whose mtllib is the input.
 #include "fuzz_input.h"
-#include "slitmap/error.h"
-#include "slitmap/mesh_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/mesh_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace slitmap;

@@ -2,8 +2,8 @@
 // read with readMesh. The folder also holds a valid material and texture (m.mtl, t.png) so
 // that references in the input can resolve. Built once per format (tests/fuzz/CMakeLists.txt).
 #include "fuzz_input.h"
-#include "slitmap/error.h"
-#include "slitmap/mesh_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/io/mesh_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace slitmap;

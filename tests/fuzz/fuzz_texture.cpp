@@ -1,8 +1,8 @@
 // libFuzzer target for embedded texture bytes (a GLB's or data URI's image): decoded by
 // readColorTexture through OpenImageIO from memory, as the atlas bake does.
 #include "fuzz_input.h"
-#include "slitmap/error.h"
-#include "slitmap/image_io.h"
+#include "slitmap/util/error.h"
+#include "slitmap/image/image_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace slitmap;

@@ -1,0 +1,49 @@
+// The `atlas` job: slit map -> layout -> bakes -> images, OBJ + MTL and report in a folder.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "slitmap/atlas/atlas_layout.h"
+#include "slitmap/atlas/bake.h"
+#include "slitmap/jobs/pipeline.h"
+
+namespace slitmap {
+
+struct AtlasRequest {
+  MapRequest map;             // domain is forced to parallel
+  AtlasOptions layout;
+  BakeRequest bake;
+  int normal_depth = 8;       // 8 or 16 bits for normal maps
+  std::string out_dir;
+  std::string texture;        // --texture: base-colour image to use instead of the mesh's own
+  bool texture_flip_v = false;  // --texture-flip-v: sample it at (s, 1 - t)
+};
+
+struct AtlasResult {
+  MapResult map;
+  AtlasLayout layout;
+  BakeOutput bake;
+  std::string color_source;
+  std::string texture_used;        // the base-colour image sampled, if any
+  std::vector<std::string> files;  // written, in order
+  std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake
+  Image texture;                   // the source base colour (linear), if one was sampled
+};
+
+// Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake
+// (color.png sRGB 8-bit; normal.png, normal_object.png linear 8/16-bit; position.exr,
+// scale.exr 32-bit float; checker.png). Everything that can fail on input is checked
+// before the first file is written.
+AtlasResult runAtlas(const AtlasRequest& request, Progress& progress);
+
+// The parts of runAtlas: checks of the output folder, the computation (writes nothing),
+// and the files.
+void checkAtlasOutput(const std::string& out_dir);
+AtlasResult computeAtlas(const AtlasRequest& request, Progress& progress);
+void writeAtlasFiles(const AtlasRequest& request, AtlasResult& result, Progress& progress);
+
+nlohmann::json atlasReport(const AtlasResult& result, const Progress& progress);
+
+}  // namespace slitmap

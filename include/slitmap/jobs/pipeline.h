@@ -1,0 +1,56 @@
+// The `map` job as one library call: read -> clean -> topology -> slit map -> quality.
+// The CLI only parses flags and writes what this returns.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "slitmap/map/map_quality.h"
+#include "slitmap/repair/mesh_clean.h"
+#include "slitmap/io/mesh_io.h"
+#include "slitmap/util/progress.h"
+#include "slitmap/map/slit_map.h"
+#include "slitmap/repair/topology.h"
+
+namespace slitmap {
+
+enum class Domain { Parallel, Circular };
+
+struct MapRequest {
+  std::string input;
+  ReadOptions read;
+  CleanOptions clean;
+  TopologyOptions topology;
+  SlitMapOptions map;
+  Domain domain = Domain::Parallel;
+};
+
+// The prepared surface: cleaned and brought to genus 0 with >= 2 boundary loops.
+struct PreparedSurface {
+  SourceMesh source_info;  // positions/faces released after cleaning; counts and notes kept
+  CleanMesh clean;         // clean.mesh is the edited mesh the map lives on
+  TopologyResult topology;
+};
+
+struct MapResult {
+  PreparedSurface surface;
+  SlitMap map;
+  std::vector<Eigen::Vector2d> tau;  // per corner (u, v)
+  std::vector<Eigen::Vector2d> uv;   // per corner, the output texture coordinates
+  MapQuality quality;                // of the chosen domain's map
+  double straightness = 0;           // max |u - level| on the loops / |log rho|
+  double cauchy_riemann = 0;
+  Domain domain = Domain::Parallel;
+  long untangled_vertices = 0;       // interior vertices moved to remove folds (untangleFolds)
+};
+
+void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
+                    Progress& progress, PreparedSurface& out, const ReadOptions& read = {});
+MapResult runSlitMap(const MapRequest& request, Progress& progress);
+
+// The texture coordinates of the output (docs/formats.md "Conventions"):
+//  parallel: U = v / 2 pi, V = u / log rho  (gamma_0 at V = 0, gamma_1 at V = 1);
+//  circular: U = (Re phi + 1) / 2, V = (Im phi + 1) / 2.
+std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau, double log_rho, Domain domain);
+
+}  // namespace slitmap

@@ -1,0 +1,24 @@
+// JSON reports of `slitmap info` and `slitmap map` (schema in docs/cli.md, "JSON report").
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "slitmap/jobs/pipeline.h"
+
+namespace slitmap {
+
+nlohmann::json infoReport(const PreparedSurface& surface);
+nlohmann::json mapReport(const MapResult& result, const Progress& progress);
+
+// Appends "timing_s" and "peak_memory_mb".
+void addRunStats(nlohmann::json& report, const Progress& progress);
+
+// Writes the report atomically (2-space indented, trailing newline).
+void writeJson(const std::string& path, const nlohmann::json& report);
+
+// Human-readable summaries for stdout.
+std::string infoSummary(const PreparedSurface& surface);
+std::string mapSummary(const MapResult& result);
+
+}  // namespace slitmap

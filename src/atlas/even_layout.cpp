@@ -1,0 +1,660 @@
+#include "slitmap/atlas/even_layout.h"
+
+#include <algorithm>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+#include "slitmap/util/error.h"
+#include "slitmap/atlas/fold_untangle.h"
+#include "slitmap/map/sparse_solver.h"
+
+namespace slitmap {
+
+namespace {
+
+constexpr double kMaxWeight2 = 1e9;  // cap of w^2: keeps the global system's conditioning bounded
+constexpr double kPullWeight2 = 10;  // w^2 of the rigid pull on triangles outside the barrier
+constexpr double kHomotopyEnergy = 1e9;  // start energies above this are solved along the metric homotopy
+constexpr int kStageIterations = 8;      // iterations at most per intermediate stage
+constexpr double kStageScale = 3;        // largest change of a face's reference size per stage
+constexpr int kMaxStages = 40;
+
+// Closed-form singular values of a 2x2 matrix [[a, b], [c, d]]; s2 carries the sign of det.
+struct Svd2 {
+  double s1, s2;
+};
+inline Svd2 svd2(double a, double b, double c, double d) {
+  const double E = 0.5 * (a + d), F = 0.5 * (a - d), G = 0.5 * (c + b), H = 0.5 * (c - b);
+  const double Q = std::hypot(E, H), R = std::hypot(F, G);
+  return {Q + R, Q - R};
+}
+
+struct Problem {
+  const TriMesh& M;
+  int nv = 0, nf = 0;
+  std::vector<std::array<int, 3>> fv;     // corner vertices
+  std::vector<std::array<int, 3>> fh;     // corner half-edges
+  std::vector<std::array<double, 3>> off; // corner U offset in periods (0 or 1)
+  std::vector<std::array<double, 6>> D;   // gradient operator rows (2 x 3), local frame
+  std::vector<double> A;                  // surface areas
+  double area = 0;
+  std::vector<int> colX, colY;            // unknown per vertex, -1: held
+  std::vector<char> slit_vertex;          // on a slit (its V is the slit's one unknown)
+  int n = 0;                              // unknowns
+  std::vector<std::array<int, 36>> pos;   // value index of local pair (l, m), -1 if none
+  std::vector<std::vector<std::pair<int, int>>> vf;  // per vertex: (face, corner) around it
+  Eigen::SparseMatrix<double> K;
+
+  explicit Problem(const TriMesh& mesh) : M(mesh) {}
+};
+
+// Jacobian of face f for per-vertex X, Y and period a, through the gradient operator Dop
+// (rows grad X, grad Y in the face's local frame).
+inline void jacobian(const Problem& P, const std::array<double, 6>& D, int f, const std::vector<double>& X,
+                     const std::vector<double>& Y, double a, double J[4]) {
+  const auto& v = P.fv[size_t(f)];
+  const auto& o = P.off[size_t(f)];
+  const double x0 = X[size_t(v[0])] + a * o[0], x1 = X[size_t(v[1])] + a * o[1], x2 = X[size_t(v[2])] + a * o[2];
+  const double y0 = Y[size_t(v[0])], y1 = Y[size_t(v[1])], y2 = Y[size_t(v[2])];
+  J[0] = D[0] * x0 + D[1] * x1 + D[2] * x2;
+  J[1] = D[3] * x0 + D[4] * x1 + D[5] * x2;
+  J[2] = D[0] * y0 + D[1] * y1 + D[2] * y2;
+  J[3] = D[3] * y0 + D[4] * y1 + D[5] * y2;
+}
+
+// Symmetric Dirichlet per unit surface area of the Jacobians through the operators Dop (which
+// carry the reference scale); faces outside the barrier are pulled toward a rotation instead.
+// Infinite if a barrier face is not positive.
+double energy(const Problem& P, const std::vector<std::array<double, 6>>& Dop, const std::vector<double>& Aop,
+              const std::vector<double>& X, const std::vector<double>& Y, double a, const std::vector<char>& in_barrier) {
+  double e = 0;
+  for (int f = 0; f < P.nf; ++f) {
+    double J[4];
+    jacobian(P, Dop[size_t(f)], f, X, Y, a, J);
+    const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+    if (in_barrier[size_t(f)]) {
+      if (!(s.s2 > 0)) return std::numeric_limits<double>::infinity();
+      e += Aop[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
+    } else {
+      e += Aop[size_t(f)] * kPullWeight2 * ((s.s1 - 1) * (s.s1 - 1) + (s.s2 - 1) * (s.s2 - 1));
+    }
+  }
+  double area = 0;
+  for (double x : Aop) area += x;
+  return e / area;
+}
+
+// Largest step s in (0, inf] along (dX, dY) before a barrier face's area reaches zero.
+double maxStep(const Problem& P, const std::vector<double>& X, const std::vector<double>& Y,
+               const std::vector<double>& dX, const std::vector<double>& dY, double a, const std::vector<char>& in_barrier) {
+  double smax = std::numeric_limits<double>::infinity();
+  for (int f = 0; f < P.nf; ++f) {
+    if (!in_barrier[size_t(f)]) continue;
+    const auto& v = P.fv[size_t(f)];
+    const auto& o = P.off[size_t(f)];
+    double px[3], py[3], qx[3], qy[3];
+    for (int c = 0; c < 3; ++c) {
+      px[c] = X[size_t(v[c])] + a * o[c];
+      py[c] = Y[size_t(v[c])];
+      qx[c] = dX[size_t(v[c])];
+      qy[c] = dY[size_t(v[c])];
+    }
+    const double e1x = px[1] - px[0], e1y = py[1] - py[0], e2x = px[2] - px[0], e2y = py[2] - py[0];
+    const double f1x = qx[1] - qx[0], f1y = qy[1] - qy[0], f2x = qx[2] - qx[0], f2y = qy[2] - qy[0];
+    const double c0 = e1x * e2y - e1y * e2x;
+    const double c1 = e1x * f2y - e1y * f2x + f1x * e2y - f1y * e2x;
+    const double c2 = f1x * f2y - f1y * f2x;
+    // smallest positive root of c0 + c1 s + c2 s^2 (c0 > 0)
+    double root = std::numeric_limits<double>::infinity();
+    if (std::abs(c2) <= 1e-14 * (std::abs(c1) + std::abs(c0))) {
+      if (c1 < 0) root = -c0 / c1;
+    } else {
+      const double disc = c1 * c1 - 4 * c2 * c0;
+      if (disc >= 0) {
+        const double q = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+        const double r1 = q / c2, r2 = q != 0 ? c0 / q : std::numeric_limits<double>::infinity();
+        if (r1 > 0) root = std::min(root, r1);
+        if (r2 > 0) root = std::min(root, r2);
+      }
+    }
+    smax = std::min(smax, root);
+  }
+  return smax;
+}
+
+// Signed area (x2) of face f.
+double faceDet(const Problem& P, int f, const std::vector<double>& X, const std::vector<double>& Y, double a) {
+  const auto& v = P.fv[size_t(f)];
+  const auto& o = P.off[size_t(f)];
+  const double x0 = X[size_t(v[0])] + a * o[0], x1 = X[size_t(v[1])] + a * o[1], x2 = X[size_t(v[2])] + a * o[2];
+  const double y0 = Y[size_t(v[0])], y1 = Y[size_t(v[1])], y2 = Y[size_t(v[2])];
+  return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+}
+
+// Fallback after fold_untangle.h (which removed every start fold on the corpus) and, during
+// the iterations, for faces still outside the barrier: guarded one-vertex moves in the
+// current layout, as untangleFolds does in the domain: a free interior vertex of a
+// non-positive face moves toward the uniform average of its neighbours (the step, or its
+// half or quarter) when that lowers the count of non-positive faces around it, or keeps
+// the count and raises their smallest signed area; failing that, it climbs the smallest
+// signed area of its faces directly. The moved set grows by one ring every 10 sweeps.
+// Measured: beetle's 4 folds go to 2, lato000's 8 to 4; folds that need several vertices
+// to move together remain. Returns the non-positive faces left.
+long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double>& Y, double a, int sweeps) {
+  std::vector<char> active(size_t(P.nv), 0);
+  auto bad = [&](int f) { return !(faceDet(P, f, X, Y, a) > 0); };
+  auto mark = [&] {
+    long n = 0;
+    for (int f = 0; f < P.nf; ++f)
+      if (bad(f)) {
+        ++n;
+        for (int c = 0; c < 3; ++c) active[size_t(P.fv[size_t(f)][size_t(c)])] = 1;
+      }
+    return n;
+  };
+  long left = mark();
+  for (int sweep = 0; sweep < sweeps && left > 0; ++sweep) {
+    if (sweep % 10 == 9) {  // grow by one ring
+      std::vector<char> grown = active;
+      for (int v = 0; v < P.nv; ++v)
+        if (active[size_t(v)])
+          for (auto [f, c] : P.vf[size_t(v)])
+            for (int k = 0; k < 3; ++k) grown[size_t(P.fv[size_t(f)][size_t(k)])] = 1;
+      active.swap(grown);
+    }
+    for (int v = 0; v < P.nv; ++v) {
+      if (!active[size_t(v)] || P.colX[size_t(v)] < 0 || P.colY[size_t(v)] < 0 || P.slit_vertex[size_t(v)]) continue;
+      double cx = 0, cy = 0, w = 0;
+      long nbad = 0;
+      double mindet = std::numeric_limits<double>::infinity();
+      for (auto [f, c] : P.vf[size_t(v)]) {
+        const double d = faceDet(P, f, X, Y, a);
+        nbad += d > 0 ? 0 : 1;
+        mindet = std::min(mindet, d);
+        const double oc = P.off[size_t(f)][size_t(c)];
+        for (int k = 0; k < 3; ++k) {
+          if (k == c) continue;
+          const int u = P.fv[size_t(f)][size_t(k)];
+          cx += X[size_t(u)] + a * (P.off[size_t(f)][size_t(k)] - oc);
+          cy += Y[size_t(u)];
+          w += 1;
+        }
+      }
+      if (w == 0) continue;
+      const double x0 = X[size_t(v)], y0 = Y[size_t(v)];
+      for (double step : {1.0, 0.5, 0.25}) {
+        X[size_t(v)] = x0 + step * (cx / w - x0);
+        Y[size_t(v)] = y0 + step * (cy / w - y0);
+        long nb = 0;
+        double md = std::numeric_limits<double>::infinity();
+        for (auto [f, c] : P.vf[size_t(v)]) {
+          const double d = faceDet(P, f, X, Y, a);
+          nb += d > 0 ? 0 : 1;
+          md = std::min(md, d);
+        }
+        if (nb < nbad || (nb == nbad && nb > 0 && md > mindet)) goto kept;
+      }
+      X[size_t(v)] = x0, Y[size_t(v)] = y0;
+      if (nbad > 0) {
+        // Else raise the smallest signed area of its faces directly: each is linear in the
+        // vertex's position (gradient perpendicular to the opposite edge), so a few
+        // ascent steps on the minimum find the link's kernel when it is not empty.
+        auto minDet = [&](int* arg) {
+          double md = std::numeric_limits<double>::infinity();
+          for (size_t i = 0; i < P.vf[size_t(v)].size(); ++i) {
+            const double d = faceDet(P, P.vf[size_t(v)][i].first, X, Y, a);
+            if (d < md) md = d, *arg = int(i);
+          }
+          return md;
+        };
+        int arg = 0;
+        double md = minDet(&arg);
+        double h = std::sqrt(std::abs(cx / w - x0) * std::abs(cx / w - x0) + std::abs(cy / w - y0) * std::abs(cy / w - y0)) + 1e-12;
+        for (int step = 0; step < 40 && md <= 0 && h > 1e-14; ++step) {
+          const auto [f, c] = P.vf[size_t(v)][size_t(arg)];
+          const int i1 = P.fv[size_t(f)][size_t((c + 1) % 3)], i2 = P.fv[size_t(f)][size_t((c + 2) % 3)];
+          const double oc = P.off[size_t(f)][size_t(c)];
+          const double bx = X[size_t(i1)] + a * (P.off[size_t(f)][size_t((c + 1) % 3)] - oc), by = Y[size_t(i1)];
+          const double qx = X[size_t(i2)] + a * (P.off[size_t(f)][size_t((c + 2) % 3)] - oc), qy = Y[size_t(i2)];
+          double gx = by - qy, gy = qx - bx;
+          const double gn = std::hypot(gx, gy);
+          if (!(gn > 0)) break;
+          gx /= gn, gy /= gn;
+          const double px = X[size_t(v)], py = Y[size_t(v)];
+          X[size_t(v)] = px + h * gx, Y[size_t(v)] = py + h * gy;
+          int arg2 = 0;
+          const double md2 = minDet(&arg2);
+          if (md2 > md) md = md2, arg = arg2, h *= 1.5;
+          else X[size_t(v)] = px, Y[size_t(v)] = py, h *= 0.5;
+        }
+        long nb = 0;
+        for (auto [f, c] : P.vf[size_t(v)]) nb += faceDet(P, f, X, Y, a) > 0 ? 0 : 1;
+        if (nb > nbad) X[size_t(v)] = x0, Y[size_t(v)] = y0;
+      }
+    kept:;
+    }
+    left = 0;
+    for (int f = 0; f < P.nf; ++f) left += bad(f) ? 1 : 0;
+  }
+  return left;
+}
+
+void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops) {
+  const TriMesh& M = P.M;
+  P.nv = int(M.n_vertices());
+  P.nf = int(M.n_faces());
+  P.fv.resize(size_t(P.nf));
+  P.fh.resize(size_t(P.nf));
+  P.off.resize(size_t(P.nf));
+  P.D.resize(size_t(P.nf));
+  P.A.resize(size_t(P.nf));
+  for (auto f : M.faces()) {
+    const size_t fi = size_t(f.idx());
+    int k = 0;
+    Eigen::Vector3d p[3];
+    for (auto h : M.fh_range(f)) {
+      P.fh[fi][size_t(k)] = h.idx();
+      P.fv[fi][size_t(k)] = M.to_vertex_handle(h).idx();
+      P.off[fi][size_t(k)] = S.on_cut_high_side[size_t(h.idx())] ? 1.0 : 0.0;
+      p[k] = toEigen(M.point(M.to_vertex_handle(h)));
+      ++k;
+    }
+    const Eigen::Vector3d e1 = p[1] - p[0], e2 = p[2] - p[0];
+    const double l1 = e1.norm();
+    const Eigen::Vector3d x = e1 / l1;
+    const double q2x = e2.dot(x), q2y = x.cross(e2).norm();
+    if (!(l1 > 0) || !(q2y > 0)) throw InternalError("even layout: a surface triangle has zero area");
+    P.A[fi] = 0.5 * l1 * q2y;
+    P.area += P.A[fi];
+    // grad f = ((f1 - f0) / l1, (f2 - f0 - q2x (f1 - f0) / l1) / q2y)
+    P.D[fi] = {-1 / l1, 1 / l1, 0, (q2x / l1 - 1) / q2y, -q2x / (l1 * q2y), 1 / q2y};
+  }
+  // Unknowns: U of every vertex but one of gamma_0 (the period's translation); V of every
+  // interior vertex and one V per slit; gamma_0 and gamma_1 are held at V = 0 and 1.
+  P.colX.assign(size_t(P.nv), 0);
+  P.colY.assign(size_t(P.nv), 0);
+  P.slit_vertex.assign(size_t(P.nv), 0);
+  std::vector<int> loop_of(size_t(P.nv), -1);
+  for (size_t k = 0; k < loops.size(); ++k)
+    for (auto v : loops[k].vertices) loop_of[size_t(v.idx())] = int(k);
+  int n = 0;
+  const int pinned = loops[size_t(S.outer)].vertices.front().idx();
+  std::vector<int> slit_col(loops.size(), -1);
+  for (int v = 0; v < P.nv; ++v) {
+    P.colX[size_t(v)] = v == pinned ? -1 : n++;
+    const int k = loop_of[size_t(v)];
+    if (k < 0) P.colY[size_t(v)] = n++;
+    else if (S.role[size_t(k)] != LoopRole::Slit) P.colY[size_t(v)] = -1;
+    else {
+      P.slit_vertex[size_t(v)] = 1;
+      if (slit_col[size_t(k)] < 0) slit_col[size_t(k)] = n++;
+      P.colY[size_t(v)] = slit_col[size_t(k)];
+    }
+  }
+  P.n = n;
+  P.vf.assign(size_t(P.nv), {});
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) P.vf[size_t(P.fv[size_t(f)][size_t(c)])].emplace_back(f, c);
+  // The sparsity pattern (lower triangle) and, per face, where each local pair lands.
+  auto colOf = [&](int f, int l) {
+    const int v = P.fv[size_t(f)][size_t(l % 3)];
+    return l < 3 ? P.colX[size_t(v)] : P.colY[size_t(v)];
+  };
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(size_t(P.nf) * 21);
+  for (int f = 0; f < P.nf; ++f)
+    for (int l = 0; l < 6; ++l)
+      for (int m = 0; m < 6; ++m) {
+        const int r = colOf(f, l), c = colOf(f, m);
+        if (r >= 0 && c >= 0 && r >= c) trip.emplace_back(r, c, 0.0);
+      }
+  P.K.resize(n, n);
+  P.K.setFromTriplets(trip.begin(), trip.end());
+  P.K.makeCompressed();
+  trip.clear();
+  trip.shrink_to_fit();
+  P.pos.resize(size_t(P.nf));
+  const int* outer = P.K.outerIndexPtr();
+  const int* inner = P.K.innerIndexPtr();
+  for (int f = 0; f < P.nf; ++f)
+    for (int l = 0; l < 6; ++l)
+      for (int m = 0; m < 6; ++m) {
+        const int r = colOf(f, l), c = colOf(f, m);
+        int& slot = P.pos[size_t(f)][size_t(l * 6 + m)];
+        slot = -1;
+        if (r >= 0 && c >= 0 && r >= c) slot = int(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+      }
+}
+
+}  // namespace
+
+EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                            const EvenLayoutOptions& opt) {
+  if (!(opt.surface_scale > 0)) throw InputError("even layout: surface scale must be positive");
+  EvenLayoutResult R;
+  Problem P(M);
+  setup(P, S, loops);
+
+  // Start: the conformal map in texel-isotropic units, aspect a = 2 pi / -log rho (or as fixed).
+  double a = 2 * M_PI / -S.log_rho;
+  auto nearestPow2 = [](double x) { return std::exp2(std::round(std::log2(x))); };
+  if (opt.square) a = 1;
+  else if (opt.aspect > 0) a = opt.aspect;
+  else if (opt.power_of_two) a = nearestPow2(a);
+  const bool aspect_free = !opt.square && !(opt.aspect > 0);
+  const double sx = a / (2 * M_PI), sy = 1 / S.log_rho;
+  std::vector<double> X(size_t(P.nv), 0), Y(size_t(P.nv), 0);
+  std::vector<char> seen(size_t(P.nv), 0);
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = P.fv[size_t(f)][size_t(c)];
+      if (seen[size_t(v)]) continue;
+      seen[size_t(v)] = 1;
+      X[size_t(v)] = (S.v[size_t(P.fh[size_t(f)][size_t(c)])] - 2 * M_PI * P.off[size_t(f)][size_t(c)]) * sx;
+      Y[size_t(v)] = S.u[size_t(v)] * sy;
+    }
+  for (size_t k = 0; k < loops.size(); ++k) {  // levels exactly 0, 1 and the slit's own
+    const double lv = S.role[k] == LoopRole::Outer ? 0.0 : S.role[k] == LoopRole::Inner ? 1.0 : S.level[k] * sy;
+    for (auto v : loops[k].vertices) Y[size_t(v.idx())] = lv;
+  }
+
+  std::vector<char> in_barrier(size_t(P.nf), 0);
+  double t = opt.surface_scale * std::sqrt(a / P.area);  // the target scale (operators() keeps it current)
+  auto updateBarrier = [&] {
+    long excluded = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      if (in_barrier[size_t(f)]) continue;
+      double J[4];
+      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+      const double det = J[0] * J[3] - J[1] * J[2];
+      if (det > 0 && std::isfinite(det)) in_barrier[size_t(f)] = 1;
+      else ++excluded;
+    }
+    return excluded;
+  };
+  R.barrier_excluded_start = updateBarrier();
+  {  // folds and slivers of the start (fold_untangle.h)
+    FoldMesh fm;
+    fm.tri = P.fv;
+    fm.x_offset.resize(size_t(P.nf));
+    for (int f = 0; f < P.nf; ++f)
+      for (int c = 0; c < 3; ++c) fm.x_offset[size_t(f)][size_t(c)] = a * P.off[size_t(f)][size_t(c)];
+    fm.grad_op = P.D;
+    fm.area = P.A;
+    fm.free_x.resize(size_t(P.nv));
+    fm.free_y.resize(size_t(P.nv));
+    for (int v = 0; v < P.nv; ++v) {
+      fm.free_x[size_t(v)] = P.colX[size_t(v)] >= 0;
+      fm.free_y[size_t(v)] = P.colY[size_t(v)] >= 0 && !P.slit_vertex[size_t(v)];
+    }
+    const UntangleResult u = untangleFolds2D(fm, X, Y);
+    R.start_folds_untangled = u.folds_before - u.folds_after;
+    R.start_slivers_untangled = u.slivers_before - u.slivers_after;
+    R.untangle_iterations = u.lbfgs_iterations;
+    if (u.folds_after > 0) untangleLayout(P, X, Y, a, 60);
+    updateBarrier();
+  }
+  // Reference triangles (header, "crushed starts"): the surface triangle scaled by
+  // s_T = lambda_T^(1 - beta); log_scale holds log lambda_T, the start's own scale averaged
+  // over the face's vertices (so neighbouring references agree), relative to its mean.
+  // Operators Dref = D / (t s_T), weights Aref = A s_T^2, t the target scale of that metric.
+  std::vector<double> log_scale(size_t(P.nf), 0.0);
+  {
+    std::vector<double> lv(size_t(P.nv), 0.0), wv(size_t(P.nv), 0.0);
+    for (int f = 0; f < P.nf; ++f) {
+      const double d = 0.5 * faceDet(P, f, X, Y, a);
+      if (!(d > 0)) continue;
+      const double l = 0.5 * std::log(d / P.A[size_t(f)]);
+      for (int c = 0; c < 3; ++c) lv[size_t(P.fv[size_t(f)][size_t(c)])] += l, wv[size_t(P.fv[size_t(f)][size_t(c)])] += 1;
+    }
+    double mean = 0, n = 0;
+    for (int v = 0; v < P.nv; ++v)
+      if (wv[size_t(v)] > 0) lv[size_t(v)] /= wv[size_t(v)], mean += lv[size_t(v)], n += 1;
+    mean = n > 0 ? mean / n : 0;
+    for (int f = 0; f < P.nf; ++f) {
+      double l = 0, k = 0;
+      for (int c = 0; c < 3; ++c) {
+        const int v = P.fv[size_t(f)][size_t(c)];
+        if (wv[size_t(v)] > 0) l += lv[size_t(v)], k += 1;
+      }
+      log_scale[size_t(f)] = k > 0 ? l / k - mean : 0.0;
+    }
+  }
+  double beta = 1;
+  std::vector<std::array<double, 6>> Dref(size_t(P.nf));
+  std::vector<double> Aref(P.A);
+  auto operators = [&] {
+    double area = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = beta < 1 ? std::exp((1 - beta) * log_scale[size_t(f)]) : 1.0;
+      Aref[size_t(f)] = P.A[size_t(f)] * sc * sc;
+      area += Aref[size_t(f)];
+    }
+    t = opt.surface_scale * std::sqrt(a / area);
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = std::sqrt(Aref[size_t(f)] / P.A[size_t(f)]);
+      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / (t * sc);
+    }
+  };
+  auto energy_of_stage = [&] {
+    operators();
+    return energy(P, Dref, Aref, X, Y, a, in_barrier);
+  };
+  R.energy_start = energy_of_stage();
+
+  SpdSolver solver(Ordering::Amd);
+  bool factored = false;
+  Eigen::VectorXd b(P.n), z(P.n);
+  std::vector<double> dX(size_t(P.nv)), dY(size_t(P.nv)), Xt(size_t(P.nv)), Yt(size_t(P.nv));
+  int small_steps = 0;
+  // The energy is minimized, but the efficiency 1 / L2^2 is what the atlas is judged by
+  // and the two need not peak together: the iterate with the best efficiency is kept.
+  auto efficiency = [&] {
+    double l2 = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      double J[4];
+      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+      const double det = J[0] * J[3] - J[1] * J[2];
+      if (!(det > 0)) return 0.0;
+      l2 += P.A[size_t(f)] * 0.5 * (J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]) / (det * det);
+    }
+    return P.area * P.area / (l2 * a);  // (sum A)^2 / (sum A L2(T)^2 * image area)
+  };
+  std::vector<double> bestX = X, bestY = Y;
+  double best_eff = efficiency(), best_a = a, best_E = 0;
+  int best_it = 0;
+  double E = R.energy_start;
+  const int aspect_iterations = std::max(1, opt.max_iterations / 3);
+  const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
+  // Stages: as many as it takes for each to ask at most a factor kStageScale of a face's
+  // size (from the 1st to the 99th percentile of the start's scales), at most kMaxStages.
+  std::vector<double> stages{1.0};
+  if (homotopy) {
+    const auto [lo, hi] = std::minmax_element(log_scale.begin(), log_scale.end());
+    const double range = *hi - *lo;
+    const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
+    stages.clear();
+    for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);
+  }
+  int total_iterations = 0;
+  for (double stage_beta : stages) {
+  beta = stage_beta;
+  const bool final_stage = beta == 1.0;
+  const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
+  E = energy_of_stage();
+  small_steps = 0;
+  for (int it = 0; it < stage_iterations; ++it) {
+    // Aspect in closed form (only while every face is in the barrier: L2 is finite).
+    if (aspect_free && final_stage && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0) {
+      double Sx = 0, Sy = 0;
+      for (int f = 0; f < P.nf; ++f) {
+        double J[4];
+        jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+        const double det = J[0] * J[3] - J[1] * J[2];
+        Sx += P.A[size_t(f)] * (J[0] * J[0] + J[1] * J[1]) / (det * det);
+        Sy += P.A[size_t(f)] * (J[2] * J[2] + J[3] * J[3]) / (det * det);
+      }
+      // at most 2x per update and an aspect within [1/16, 16]: a layout still crushed in
+      // places would otherwise swing it by the crushed faces alone
+      double alpha = std::clamp(std::sqrt(Sy / Sx), 0.5, 2.0);
+      alpha = std::clamp(a * alpha, 1.0 / 16, 16.0) / a;
+      if (opt.power_of_two) {
+        const double lo = std::exp2(std::floor(std::log2(a * alpha))), hi = 2 * lo;
+        auto g = [&](double al) { return al * Sx + Sy / al; };
+        alpha = g(lo / a) <= g(hi / a) ? lo / a : hi / a;
+      }
+      if (std::isfinite(alpha) && std::abs(alpha - 1) > 1e-3) {
+        for (double& x : X) x *= alpha;
+        a *= alpha;
+      }
+    }
+    operators();
+    const double Eit = energy(P, Dref, Aref, X, Y, a, in_barrier);
+
+    // Local step and assembly of the proxy's normal equations (targets: rotations, the
+    // scale being in the reference operators).
+    double* K = P.K.valuePtr();
+    std::fill(K, K + P.K.nonZeros(), 0.0);
+    b.setZero();
+    for (int f = 0; f < P.nf; ++f) {
+      const auto& D = Dref[size_t(f)];
+      double J[4];
+      jacobian(P, D, f, X, Y, a, J);
+      const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
+      const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
+      double Mw[3];  // M = W^T W: m00, m01, m11
+      if (in_barrier[size_t(f)]) {
+        const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+        auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
+        const double w1 = w2(s.s1), w2v = w2(s.s2);
+        // left singular vectors: eigenvectors of J J^T
+        const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
+        const double phi = 0.5 * std::atan2(2 * q, p - r);
+        const double c = std::cos(phi), sn = std::sin(phi);
+        Mw[0] = w1 * c * c + w2v * sn * sn;
+        Mw[1] = (w1 - w2v) * c * sn;
+        Mw[2] = w1 * sn * sn + w2v * c * c;
+      } else {
+        Mw[0] = Mw[2] = kPullWeight2;
+        Mw[1] = 0;
+      }
+      const auto& v = P.fv[size_t(f)];
+      const auto& o = P.off[size_t(f)];
+      const double Af = Aref[size_t(f)];
+      // D^T D (3 x 3) and D^T T_b (per row b of the target).
+      double DtD[3][3], DtT[2][3];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) DtD[i][j] = D[size_t(i)] * D[size_t(j)] + D[size_t(3 + i)] * D[size_t(3 + j)];
+        DtT[0][i] = D[size_t(i)] * T[0] + D[size_t(3 + i)] * T[1];
+        DtT[1][i] = D[size_t(i)] * T[2] + D[size_t(3 + i)] * T[3];
+      }
+      auto m = [&](int ai, int bi) { return ai == bi ? (ai == 0 ? Mw[0] : Mw[2]) : Mw[1]; };
+      // held values and offsets of the six local unknowns (X0..X2, Y0..Y2)
+      double held[6];
+      int col[6];
+      for (int c = 0; c < 3; ++c) {
+        const int vi = v[size_t(c)];
+        col[c] = P.colX[size_t(vi)];
+        col[3 + c] = P.colY[size_t(vi)];
+        held[c] = (col[c] < 0 ? X[size_t(vi)] : 0.0) + a * o[size_t(c)];
+        held[3 + c] = col[3 + c] < 0 ? Y[size_t(vi)] : 0.0;
+      }
+      const auto& pf = P.pos[size_t(f)];
+      for (int l = 0; l < 6; ++l) {
+        const int al = l / 3, cl = l % 3;
+        double rhs = Af * (m(al, 0) * DtT[0][cl] + m(al, 1) * DtT[1][cl]);
+        for (int mm = 0; mm < 6; ++mm) {
+          const int am = mm / 3, cm = mm % 3;
+          const double k = Af * m(al, am) * DtD[cl][cm];
+          rhs -= k * held[mm];
+          const int slot = pf[size_t(l * 6 + mm)];
+          if (slot >= 0) K[slot] += k;
+        }
+        if (col[l] >= 0) b[col[l]] += rhs;
+      }
+    }
+    // A proxy whose weights span too many orders of magnitude can lose positive
+    // definiteness in floating point: the iterate so far (flip-free) is then the result.
+    double res = 0;
+    try {
+      if (!factored) solver.factorize(P.K);
+      else solver.refactorize(P.K);
+      factored = true;
+      z = solver.solve(b, &res);
+    } catch (const InternalError&) {
+      R.stopped_by_solver = true;
+      break;
+    }
+    if (!z.allFinite() || !(res < 1e-6)) {
+      R.stopped_by_solver = true;
+      break;
+    }
+    R.solve_residual = std::max(R.solve_residual, res);
+    for (int vi = 0; vi < P.nv; ++vi) {
+      dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
+      dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
+    }
+    // Line search: below 0.8 of the first inversion, then halve until this iteration's
+    // energy decreases.
+    double s = std::min(1.0, 0.8 * maxStep(P, X, Y, dX, dY, a, in_barrier));
+    double Enew = Eit;
+    bool moved = false;
+    for (int tries = 0; tries < 40 && s > 0; ++tries, s *= 0.5) {
+      for (int vi = 0; vi < P.nv; ++vi) {
+        Xt[size_t(vi)] = X[size_t(vi)] + s * dX[size_t(vi)];
+        Yt[size_t(vi)] = Y[size_t(vi)] + s * dY[size_t(vi)];
+      }
+      Enew = energy(P, Dref, Aref, Xt, Yt, a, in_barrier);
+      if (Enew < Eit) {
+        moved = true;
+        break;
+      }
+    }
+    R.iterations = ++total_iterations;
+    if (!moved) break;
+    X.swap(Xt);
+    Y.swap(Yt);
+    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) {
+      // faces that became positive join; the others get local untangling in the better layout
+      untangleLayout(P, X, Y, a, 30);
+      updateBarrier();
+    }
+    const double Estage = energy_of_stage();
+    const double decrease = (E - Estage) / E;
+    E = Estage;
+    if (const double eff = efficiency(); eff > best_eff) {
+      best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
+      bestX = X, bestY = Y;
+    }
+    if ((!final_stage || it >= aspect_iterations) && decrease < opt.tolerance) {
+      if (++small_steps >= 2) break;
+    } else {
+      small_steps = 0;
+    }
+  }
+  }
+  if (best_it > 0) {
+    X.swap(bestX), Y.swap(bestY);
+    a = best_a, E = best_E;
+  }
+  R.best_iteration = best_it;
+  R.energy = E;
+  R.aspect = a;
+  R.uv.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = P.fv[size_t(f)][size_t(c)];
+      R.uv[size_t(P.fh[size_t(f)][size_t(c)])] = Eigen::Vector2d(X[size_t(v)] / a + P.off[size_t(f)][size_t(c)], Y[size_t(v)]);
+    }
+  R.level.assign(loops.size(), 0);
+  for (size_t k = 0; k < loops.size(); ++k) R.level[k] = Y[size_t(loops[k].vertices.front().idx())];
+  for (int f = 0; f < P.nf; ++f) {
+    double J[4];
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+    if (!(J[0] * J[3] - J[1] * J[2] > 0)) ++R.flipped;
+  }
+  return R;
+}
+
+}  // namespace slitmap

@@ -1,0 +1,169 @@
+#include "slitmap/jobs/atlas_job.h"
+
+#include <cmath>
+#include <filesystem>
+#include <future>
+
+#include "slitmap/util/error.h"
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/image/image_io.h"
+#include "slitmap/map/mapped_mesh_io.h"
+#include "slitmap/util/memory_budget.h"
+#include "slitmap/jobs/report.h"
+
+namespace fs = std::filesystem;
+
+namespace slitmap {
+
+namespace {
+
+std::string imageFile(const std::string& bake) {
+  return bake == "position" || bake == "scale" ? bake + ".exr" : bake + ".png";
+}
+
+}  // namespace
+
+void checkAtlasOutput(const std::string& out_dir) {
+  std::error_code ec;
+  if (out_dir.empty()) throw InputError("atlas: -o OUT_DIR is required");
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+    throw InputError(fileMessage(out_dir, "output exists and is not a folder"));
+  if (!fs::exists(fs::absolute(out_dir).parent_path(), ec))
+    throw InputError(fileMessage(out_dir, "parent folder does not exist"));
+}
+
+AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
+  AtlasResult R;
+  if (req.normal_depth != 8 && req.normal_depth != 16) throw InputError("--depth must be 8 or 16");
+  if (req.bake.samples < 1 || req.bake.samples > 64) throw InputError("--samples must be between 1 and 64");
+  if (req.layout.size < 16 || req.layout.size > 16384)
+    throw InputError("--size " + std::to_string(req.layout.size) + " is out of range (16 to 16384)");
+
+  const double texels = double(req.layout.size) * double(req.layout.size);
+  checkMemory(req.map.input, "a " + std::to_string(req.layout.size) + " atlas",
+              estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
+  MapRequest mreq = req.map;
+  mreq.domain = Domain::Parallel;
+  R.map = runSlitMap(mreq, progress);
+  const TriMesh& M = R.map.surface.clean.mesh;
+  const double faces = double(M.n_faces());
+  checkMemory(req.map.input,
+              std::string(req.layout.layout == LayoutKind::Even ? "the even layout" : "the atlas") + " of " +
+                  std::to_string(M.n_faces()) + " faces at size " + std::to_string(req.layout.size),
+              (req.layout.layout == LayoutKind::Even ? estimateEvenLayoutBytes(faces) : estimateMapBytes(faces)) +
+                  estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
+
+  // The source texture is needed only by the colour bake.
+  Image texture;
+  const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
+  if (!req.texture.empty() && !R.map.surface.clean.has_uv)
+    throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
+  if (want_color && (!req.texture.empty() || R.map.surface.clean.texture.present()) && R.map.surface.clean.has_uv) {
+    progress.begin("texture");
+    TextureRef ref = R.map.surface.clean.texture;
+    if (!req.texture.empty()) ref = TextureRef{req.texture, {}, ""};
+    texture = readColorTexture(ref, req.map.input);
+    if (req.texture_flip_v) {  // rows reversed: sampling (s, t) then reads the source at (s, 1 - t)
+      Image flipped(texture.width, texture.height, texture.channels);
+      for (int y = 0; y < texture.height; ++y)
+        std::copy(texture.at(0, y), texture.at(0, y) + size_t(texture.width) * size_t(texture.channels),
+                  flipped.at(0, texture.height - 1 - y));
+      texture = std::move(flipped);
+    }
+    R.texture_used = ref.path.empty() ? "embedded" : ref.path;
+  }
+  progress.begin("layout");
+  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
+  progress.begin("bake");
+  MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
+  R.color_source = eval.colorSource();
+  R.bake = bakeAtlas(M, R.layout, eval, req.bake);
+  R.vertex_normals = eval.vertexNormals();
+  R.vertex_tangents = eval.vertexTangents();
+  R.texture = std::move(texture);  // kept for bakes of derived surfaces
+  return R;
+}
+
+AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
+  checkAtlasOutput(req.out_dir);
+  AtlasResult R = computeAtlas(req, progress);
+  writeAtlasFiles(req, R, progress);
+  return R;
+}
+
+void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress) {
+  std::error_code ec;
+  const TriMesh& M = R.map.surface.clean.mesh;
+  const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
+  // Images, material and mesh are written concurrently (separate files; each atomically).
+  progress.begin("write");
+  fs::create_directories(req.out_dir, ec);
+  if (ec) throw InputError(fileMessage(req.out_dir, "cannot create folder: " + ec.message()));
+  std::vector<std::future<void>> jobs;
+  for (const auto& name : req.bake.bakes) {
+    const std::string path = (fs::path(req.out_dir) / imageFile(name)).string();
+    const ImageEncoding enc = name == "color" || name == "checker" ? ImageEncoding::Png8Srgb
+                              : name == "position" || name == "scale" ? ImageEncoding::ExrFloat
+                              : req.normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear;
+    const Image* img = &R.bake.images.at(name);
+    jobs.push_back(std::async(std::launch::async, [path, img, enc] { writeImage(path, *img, enc); }));
+    R.files.push_back(path);
+  }
+  const std::string mtl = (fs::path(req.out_dir) / "atlas.mtl").string();
+  writeAtomically(mtl, [&](const std::string& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(fileMessage(mtl, "cannot open for writing"));
+    std::fprintf(f, "# slitmap %s atlas material\nnewmtl slitmap_atlas\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\n", SLITMAP_VERSION);
+    if (want_color) std::fprintf(f, "map_Kd color.png\n");
+    if (std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "normal") != req.bake.bakes.end())
+      std::fprintf(f, "# tangent-space normal map (glTF convention, +Y up, tangent along +U)\nnorm normal.png\n");
+    std::fclose(f);
+  });
+  R.files.push_back(mtl);
+  const std::string obj = (fs::path(req.out_dir) / "atlas.obj").string();
+  writeMeshWithCornerUV(obj, M, R.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
+  R.files.push_back(obj);
+  for (auto& j : jobs) j.get();  // rethrows a failed write
+  progress.end();
+}
+
+nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
+  nlohmann::json j = mapReport(R.map, progress);
+  const auto& L = R.layout;
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  j["atlas"] = {{"layout", layoutKindName(L.kind)},
+                {"width", L.width},
+                {"height", L.height},
+                {"slit_gap_px", L.slit_gap_px},
+                {"slit_gap_px_min", L.slit_gap_px_min},
+                {"l2_stretch", num(L.stretch.l2)},
+                {"texture_efficiency", L.stretch.efficiency},
+                {"chart_share", L.stretch.chart_share},
+                {"anisotropy", L.stretch.anisotropy},
+                {"flipped_uv", L.stretch.flipped},
+                {"coverage", R.bake.coverage},
+                {"dilated_texels", R.bake.dilated_texels},
+                {"texel_density", {{"min", L.texel_density.min}, {"median", L.texel_density.median}, {"max", L.texel_density.max}}},
+                {"seam_difference", R.bake.seam_difference},
+                {"adjacent_column_difference", R.bake.adjacent_column_difference},
+                {"color_source", R.color_source},
+                {"texture", R.texture_used},
+                {"files", R.files}};
+  if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
+  if (L.kind == LayoutKind::Even || !L.fallback.empty())
+    j["atlas"]["even"] = {{"flipped", L.even.flipped},
+                          {"iterations", L.even.iterations},
+                          {"best_iteration", L.even.best_iteration},
+                          {"energy", L.even.energy},
+                          {"energy_start", num(L.even.energy_start)},
+                          {"aspect", L.even.aspect},
+                          {"start_faces_outside_barrier", L.even.barrier_excluded_start},
+                          {"start_folds_untangled", L.even.start_folds_untangled},
+                          {"start_slivers_untangled", L.even.start_slivers_untangled},
+                          {"untangle_iterations", L.even.untangle_iterations},
+                          {"solve_residual", L.even.solve_residual},
+                          {"stopped_by_solver", L.even.stopped_by_solver}};
+  return j;
+}
+
+}  // namespace slitmap

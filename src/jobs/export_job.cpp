@@ -1,0 +1,176 @@
+#include "slitmap/jobs/export_job.h"
+
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/util/error.h"
+#include "slitmap/image/image_io.h"
+#include "slitmap/io/mesh_io.h"
+#include "slitmap/cage/cage.h"
+#include "slitmap/map/domain_locator.h"
+#include "slitmap/repair/mesh_clean.h"
+#include "slitmap/quad/quad_io.h"
+#include "slitmap/quad/quad_remesh.h"
+#include <cmath>
+#include <filesystem>
+
+namespace slitmap {
+
+GltfStats writeAtlasGltf(const std::string& path, const AtlasResult& R, int normal_depth) {
+  GltfInput in;
+  in.mesh = &R.map.surface.clean.mesh;
+  in.uv = &R.layout.uv;
+  in.normals = &R.vertex_normals;
+  in.tangents = &R.vertex_tangents;
+  if (auto it = R.bake.images.find("color"); it != R.bake.images.end()) in.color_png = encodePng(it->second, ImageEncoding::Png8Srgb);
+  if (auto it = R.bake.images.find("normal"); it != R.bake.images.end())
+    in.normal_png = encodePng(it->second, normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear);
+  return writeGltf(path, in);
+}
+
+DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasResult& A, const AtlasRequest& req, long quads,
+                                         int level, const std::string& output, Progress& progress,
+                                         const std::string& also_write_dir) {
+  const TriMesh& M = A.map.surface.clean.mesh;
+  const SlitMap& S = A.map.map;
+  DerivedSurfaceStats st;
+  progress.begin(kind == "quad" ? "quad" : "cage");
+  DomainLocator loc(M, S);
+  QuadOptions qo;
+  qo.quads = quads;
+  qo.poles = A.map.surface.topology.poles;
+  QuadMesh q;
+  Cage cage;
+  if (kind == "quad") {
+    q = quadRemeshFewestFlips(M, S, loc, qo, kAutoQuadGradings).quads;
+  } else {
+    cage = buildCageChoosingGrading(M, S, loc, qo, kDefaultCageGradings, CageOptions{});
+    q = cage.quads;
+  }
+  st.quads = long(q.quads.size());
+  // The derived surface as a triangle soup whose corner UVs are its conformal atlas
+  // coordinates (U, V) = (v / 2 pi, u / log rho), from which its slit coordinates are read
+  // back after cleaning; with the even layout its atlas UVs are that layout's map at those
+  // coordinates (no slit gap in either).
+  SourceMesh soup;
+  soup.path = kind + " surface";
+  auto uvOf = [&](const Eigen::Vector2d& tau) { return Eigen::Vector2f(float(tau.y() / (2 * M_PI)), float(tau.x() / S.log_rho)); };
+  if (kind == "quad") {
+    if (!also_write_dir.empty()) writeQuadObj((std::filesystem::path(also_write_dir) / "quad.obj").string(), q, S.log_rho);
+    soup.positions = q.points;
+    for (size_t fi = 0; fi < q.quads.size(); ++fi) {
+      const auto& f = q.quads[fi];
+      const std::array<Eigen::Vector2d, 4> t = quadCornerTau(q, fi);
+      soup.triangles.push_back({f[0], f[1], f[2]});
+      soup.corner_uv.push_back({uvOf(t[0]), uvOf(t[1]), uvOf(t[2])});
+      soup.triangles.push_back({f[0], f[2], f[3]});
+      soup.corner_uv.push_back({uvOf(t[0]), uvOf(t[2]), uvOf(t[3])});
+    }
+  } else {
+    st.control_points = long(cage.points.size());
+    st.fitted_rms = cage.fitted.rms;
+    st.unfitted_rms = cage.unfitted.rms;
+    if (!also_write_dir.empty()) {
+      writeCageObj((std::filesystem::path(also_write_dir) / "cage.obj").string(), cage.quads, cage.points);
+      writeLimitObj((std::filesystem::path(also_write_dir) / "limit.obj").string(), cage.quads, cage.points, level, S.log_rho);
+    }
+    progress.begin("limit");
+    const Tessellation T = limitTessellation(cage.quads, cage.points, level);
+    soup.positions = T.points;
+    for (const auto& t : T.triangles) {
+      soup.triangles.push_back(t);
+      soup.corner_uv.push_back({uvOf(T.tau[size_t(t[0])]), uvOf(T.tau[size_t(t[1])]), uvOf(T.tau[size_t(t[2])])});
+    }
+  }
+  soup.polygons_read = long(soup.triangles.size());
+  CleanOptions co;
+  // Limit patches share edges up to the rounding of float stencil weights (~1e-7 of the
+  // coordinates); distinct tessellation points are far further apart.
+  co.weld_eps = 1e-6 * boundingBoxDiagonal(soup.positions);
+  CleanMesh target;
+  cleanMesh(soup, co, target);
+  progress.begin(kind + "_bake");
+  AtlasLayout L;
+  L.width = A.layout.width;
+  L.height = A.layout.height;
+  L.uv.assign(target.mesh.n_halfedges(), Eigen::Vector2d::Zero());
+  std::vector<Eigen::Vector2d> tau(target.mesh.n_halfedges(), Eigen::Vector2d::Zero());
+  for (auto h : target.mesh.halfedges()) {
+    if (target.mesh.is_boundary(h)) continue;
+    const auto& t = target.mesh.texcoord2D(h);
+    L.uv[size_t(h.idx())] = Eigen::Vector2d(t[0], t[1]);
+    tau[size_t(h.idx())] = Eigen::Vector2d(double(t[1]) * S.log_rho, double(t[0]) * 2 * M_PI);
+  }
+  if (A.layout.kind == LayoutKind::Even) {
+    // The even layout is a piecewise-linear map of the slit domain: evaluate it at each
+    // corner's slit coordinates, each triangle unwrapped across the period of U.
+    for (auto f : target.mesh.faces()) {
+      double u_first = 0;
+      bool first = true;
+      for (auto h : target.mesh.fh_range(f)) {
+        const Eigen::Vector2d& t = tau[size_t(h.idx())];
+        const DomainHit hit = loc.locate(t.x(), t.y());
+        Eigen::Vector2d uv = layoutUV(M, A.layout, hit.face, hit.bary);
+        if (first) u_first = uv.x(), first = false;
+        else uv.x() -= std::round(uv.x() - u_first);
+        L.uv[size_t(h.idx())] = uv;
+      }
+    }
+  }
+  // Source: the original scan, with its texture when it has one.
+  MeshEvaluator source(M, A.layout, A.texture.empty() ? nullptr : &A.texture);
+  DomainTransferEvaluator transfer(target.mesh, tau, loc, source);
+  MeshEvaluator frame(target.mesh, L, nullptr);
+  RetargetEvaluator eval(frame, transfer);
+  BakeRequest b;
+  b.bakes = {"color", "normal"};
+  b.samples = req.bake.samples;
+  b.threads = req.bake.threads;
+  const BakeOutput baked = bakeAtlas(target.mesh, L, eval, b);
+  progress.begin("gltf");
+  GltfInput in;
+  in.mesh = &target.mesh;
+  in.uv = &L.uv;
+  in.normals = &frame.vertexNormals();
+  in.tangents = &frame.vertexTangents();
+  in.color_png = encodePng(baked.images.at("color"), ImageEncoding::Png8Srgb);
+  in.normal_png = encodePng(baked.images.at("normal"), req.normal_depth == 16 ? ImageEncoding::Png16Linear : ImageEncoding::Png8Linear);
+  in.name = "slitmap_" + kind;
+  st.gltf = writeGltf(output, in);
+  progress.end();
+  return st;
+}
+
+ExportResult runExport(const ExportRequest& req, Progress& progress) {
+  if (req.surface != "original" && req.surface != "quad" && req.surface != "limit")
+    throw InputError("export: --surface must be original, quad or limit");
+  if (req.quads <= 0) throw InputError("export: --quads must be positive");
+  if (req.level < 0 || req.level > 6) throw InputError("export: --level must be between 0 and 6");
+  const std::string ext = fileExtension(req.output);
+  if (req.output.empty()) throw InputError("export: -o MODEL.glb|MODEL.gltf is required");
+  if (ext != "glb" && ext != "gltf") throw InputError(fileMessage(req.output, "output must be .glb or .gltf"));
+  checkOutputPath(req.output);
+  for (const auto& b : req.atlas.bake.bakes)
+    if (b != "color" && b != "normal")
+      throw InputError("export: --bake takes color and normal only (glTF has no slot for '" + b + "')");
+  ExportResult R;
+  if (req.surface == "original") {
+    R.atlas = computeAtlas(req.atlas, progress);
+    progress.begin("gltf");
+    R.gltf = writeAtlasGltf(req.output, R.atlas, req.atlas.normal_depth);
+    progress.end();
+    return R;
+  }
+  AtlasRequest areq = req.atlas;
+  areq.layout.slit_gap_px = 0;  // derived surfaces use the exact layout (no slit gap)
+  R.atlas = computeAtlas(areq, progress);
+  R.gltf = exportDerivedSurface(req.surface, R.atlas, areq, req.quads, req.level, req.output, progress).gltf;
+  return R;
+}
+
+nlohmann::json exportReport(const ExportResult& R, const Progress& progress) {
+  nlohmann::json j = atlasReport(R.atlas, progress);
+  j["gltf"] = {{"vertices", R.gltf.vertices}, {"triangles", R.gltf.triangles}, {"index_bits", R.gltf.index32 ? 32 : 16},
+               {"bytes", R.gltf.bytes}};
+  return j;
+}
+
+}  // namespace slitmap

@@ -1,0 +1,73 @@
+#include "slitmap/jobs/pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "slitmap/util/error.h"
+
+#include "slitmap/util/atomic_file.h"
+#include "slitmap/util/memory_budget.h"
+#include "slitmap/io/mesh_io.h"
+
+namespace slitmap {
+
+void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
+                    Progress& progress, PreparedSurface& S, const ReadOptions& read) {
+  progress.begin("load");
+  SourceMesh src = readMesh(input, read);
+  progress.begin("clean");
+  cleanMesh(src, clean, S.clean);
+  src.positions.clear();
+  src.positions.shrink_to_fit();
+  src.triangles.clear();
+  src.triangles.shrink_to_fit();
+  src.corner_uv.clear();
+  src.corner_uv.shrink_to_fit();
+  src.vertex_colors.clear();
+  src.vertex_colors.shrink_to_fit();
+  S.source_info = std::move(src);
+  progress.begin("topology");
+  S.topology = prepareTopology(S.clean.mesh, topology, input);
+  progress.end();
+}
+
+std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau, double log_rho, Domain domain) {
+  std::vector<Eigen::Vector2d> uv(tau.size());
+  for (size_t i = 0; i < tau.size(); ++i) {
+    const double u = tau[i].x(), v = tau[i].y();
+    if (domain == Domain::Parallel) uv[i] = Eigen::Vector2d(v / (2 * M_PI), u / log_rho);
+    else {
+      const double r = std::exp(u);
+      uv[i] = Eigen::Vector2d(0.5 * (r * std::cos(v) + 1), 0.5 * (r * std::sin(v) + 1));
+    }
+  }
+  return uv;
+}
+
+MapResult runSlitMap(const MapRequest& req, Progress& progress) {
+  MapResult R;
+  R.domain = req.domain;
+  prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read);
+  const TriMesh& M = R.surface.clean.mesh;
+  checkMemory(req.input, "the map of " + std::to_string(M.n_faces()) + " faces",
+              estimateMapBytes(double(M.n_faces())));
+  R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
+  progress.begin("untangle");
+  R.untangled_vertices = untangleFolds(M, R.surface.topology.loops, R.map);
+  progress.begin("quality");
+  R.tau = parallelCoordinates(M, R.map);
+  R.uv = domainToUV(R.tau, R.map.log_rho, req.domain);
+  if (req.domain == Domain::Parallel) R.quality = measureMapQuality(M, R.tau);
+  else R.quality = measureMapQuality(M, circularCoordinates(M, R.map));
+  R.cauchy_riemann = cauchyRiemannResidual(M, R.tau);
+  double worst = 0;
+  const auto& loops = R.surface.topology.loops;
+  for (size_t k = 0; k < loops.size(); ++k)
+    for (auto v : loops[k].vertices)
+      worst = std::max(worst, std::abs(R.map.u[size_t(v.idx())] - R.map.level[k]));
+  R.straightness = worst / std::abs(R.map.log_rho);
+  progress.end();
+  return R;
+}
+
+}  // namespace slitmap
