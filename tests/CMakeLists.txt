@@ -35,6 +35,12 @@ target_link_libraries(test_memory_budget PRIVATE slitmap_image)
 slitmap_test(test_fuzz_regressions)
 target_link_libraries(test_fuzz_regressions PRIVATE slitmap_image)
 
+# The include graph follows the stages (docs/architecture.md): no upward #include.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Layers.NoUpwardInclude COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_layers.py ${CMAKE_SOURCE_DIR})
+endif()
+
 # samples/ is reproducible: regenerating it gives the committed bytes.
 add_test(NAME Samples.RegenerateIdentical
   COMMAND sh -c "rm -rf samples_check && $<TARGET_FILE:slitmap_samples> samples_check >/dev/null && diff -r samples_check ${CMAKE_SOURCE_DIR}/samples && echo samples identical"
