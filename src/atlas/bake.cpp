@@ -165,24 +165,36 @@ int channelsOf(const std::string& bake) { return bake == "scale" ? 1 : 3; }
 
 }  // namespace
 
-BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvaluator& eval, const BakeRequest& req) {
-  if (req.samples < 1 || req.samples > 64) throw InputError("--samples must be between 1 and 64");
-  const int W = L.width, H = L.height;
-  BakeOutput out;
-  // Accumulators: one float image per bake plus a per-texel sample count.
-  std::vector<Image> acc;
-  for (const auto& b : req.bakes) acc.emplace_back(W, H, channelsOf(b), 0.f);
-  std::vector<uint16_t> count(size_t(W) * size_t(H), 0);
-  std::vector<Eigen::Vector2f> offsets(size_t(req.samples));
-  for (int s = 0; s < req.samples; ++s) {
-    if (req.samples == 1) { offsets[0] = Eigen::Vector2f(0.5f, 0.5f); break; }
+namespace {
+
+// The steps of bakeAtlas, in order.
+
+enum class Kind { Color, Normal, NormalObject, Position, Checker, Scale };
+// Colour (and the scale) average over the samples; position and normals are smooth or
+// piecewise constant and are taken once per texel, at its first covered sample: this
+// halves the cost of a colour + normal bake.
+bool perSample(Kind k) { return k == Kind::Color || k == Kind::Scale; }
+
+// The sample positions inside a texel: its centre for one sample, else the R2 sequence
+// (Roberts 2018), deterministic.
+std::vector<Eigen::Vector2f> sampleOffsets(int samples) {
+  std::vector<Eigen::Vector2f> offsets(static_cast<size_t>(samples));
+  for (int s = 0; s < samples; ++s) {
+    if (samples == 1) { offsets[0] = Eigen::Vector2f(0.5f, 0.5f); break; }
     const double a1 = 0.7548776662466927, a2 = 0.5698402909980532;  // R2 sequence
     offsets[size_t(s)] = Eigen::Vector2f(float(std::fmod(0.5 + a1 * (s + 1), 1.0)), float(std::fmod(0.5 + a2 * (s + 1), 1.0)));
   }
-  // Per-face scale (conformal factor: surface length per texel).
-  std::vector<float> face_scale(M.n_faces(), 0.f);
-  struct FaceRaster { Eigen::Vector2d p[3]; double area; int y0, y1; };
+  return offsets;
+}
+
+// A face in texel space (y down) with its signed area and rows.
+struct FaceRaster { Eigen::Vector2d p[3]; double area; int y0, y1; };
+
+// Every face in texel space, and its scale (surface length per texel: the conformal factor).
+std::vector<FaceRaster> rasterFaces(const TriMesh& M, const AtlasLayout& L, std::vector<float>& face_scale) {
+  const int W = L.width, H = L.height;
   std::vector<FaceRaster> faces(M.n_faces());
+  face_scale.assign(M.n_faces(), 0.f);
   for (auto f : M.faces()) {
     FaceRaster& r = faces[size_t(f.idx())];
     int k = 0;
@@ -200,21 +212,23 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
     const double a3 = 0.5 * (P[1] - P[0]).cross(P[2] - P[0]).norm();
     face_scale[size_t(f.idx())] = std::abs(r.area) > 0 ? float(std::sqrt(a3 / (0.5 * std::abs(r.area)))) : 0.f;
   }
-  enum Kind { Color, Normal, NormalObject, Position, Checker, Scale };
-  std::vector<Kind> kinds;
-  for (const auto& b : req.bakes)
-    kinds.push_back(b == "color" ? Color : b == "normal" ? Normal : b == "normal_object" ? NormalObject
-                    : b == "position" ? Position : b == "checker" ? Checker : Scale);
-  unsigned needs = 0;
-  for (Kind k : kinds)
-    needs |= k == Color ? kNeedColor : k == Position ? kNeedPosition : k == NormalObject ? kNeedSmoothNormal : k == Normal ? kNeedFrame : 0u;
-  // Colour (and the scale) average over the samples; position and normals are smooth or
-  // piecewise constant and are taken once per texel, at its first covered sample: this
-  // halves the cost of a colour + normal bake.
-  const unsigned sample_needs = needs & kNeedColor, texel_needs = needs & ~unsigned(kNeedColor);
-  auto perSample = [](Kind k) { return k == Color || k == Scale; };
+  return faces;
+}
 
-  auto band = [&](int row0, int row1) {
+// The rasterizer of one band of rows: every sample inside a face is evaluated on the surface
+// and accumulated per bake; count holds the samples per texel.
+struct BandRasterizer {
+  const std::vector<FaceRaster>& faces;
+  const std::vector<float>& face_scale;
+  const std::vector<Eigen::Vector2f>& offsets;
+  const std::vector<Kind>& kinds;
+  const SurfaceEvaluator& eval;
+  unsigned sample_needs, texel_needs;
+  int W;
+  std::vector<Image>& acc;
+  std::vector<uint16_t>& count;
+
+  void operator()(int row0, int row1) const {
     SurfacePoint sp;
     for (int f = 0; f < int(faces.size()); ++f) {
       const FaceRaster& r = faces[size_t(f)];
@@ -242,32 +256,30 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
               if (!first && !perSample(kinds[b])) continue;
               float* a = acc[b].at(xw, y);
               switch (kinds[b]) {
-                case Color: a[0] += sp.color.x(); a[1] += sp.color.y(); a[2] += sp.color.z(); break;
-                case Position: a[0] = sp.position.x(); a[1] = sp.position.y(); a[2] = sp.position.z(); break;
-                case NormalObject: a[0] = sp.normal_smooth.x(); a[1] = sp.normal_smooth.y(); a[2] = sp.normal_smooth.z(); break;
-                case Normal:
+                case Kind::Color: a[0] += sp.color.x(); a[1] += sp.color.y(); a[2] += sp.color.z(); break;
+                case Kind::Position: a[0] = sp.position.x(); a[1] = sp.position.y(); a[2] = sp.position.z(); break;
+                case Kind::NormalObject: a[0] = sp.normal_smooth.x(); a[1] = sp.normal_smooth.y(); a[2] = sp.normal_smooth.z(); break;
+                case Kind::Normal:
                   // glTF convention: +X along the tangent (+U), +Y along the bitangent (+V, green up).
                   a[0] = sp.normal_detail.dot(sp.tangent);
                   a[1] = sp.normal_detail.dot(sp.bitangent);
                   a[2] = sp.normal_detail.dot(sp.normal_smooth);
                   break;
-                case Scale: a[0] += face_scale[size_t(f)]; break;
-                case Checker: break;  // a pattern of the image, set below
+                case Kind::Scale: a[0] += face_scale[size_t(f)]; break;
+                case Kind::Checker: break;  // a pattern of the image, set below
               }
             }
             if (count[texel] < 65535) ++count[texel];
           }
         }
     }
-  };
-  const int T = std::max(1, std::min(req.threads, H));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < T; ++t) pool.emplace_back(band, H * t / T, H * (t + 1) / T);
-  for (auto& th : pool) th.join();
+  }
+};
 
-  // Normalize covered texels; dilate into the rest (U wraps, V clamps).
+// Averages the per-sample bakes of covered texels; returns the covered count and marks them.
+long normalizeCovered(const std::vector<uint16_t>& count, const std::vector<Kind>& kinds, std::vector<Image>& acc,
+                      std::vector<char>& have) {
   long covered = 0;
-  std::vector<char> have(count.size(), 0);
   for (size_t i = 0; i < count.size(); ++i)
     if (count[i] > 0) {
       have[i] = 1;
@@ -278,7 +290,13 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
         for (int c = 0; c < img.channels; ++c) img.pixels[i * size_t(img.channels) + size_t(c)] /= float(count[i]);
       }
     }
-  out.coverage = double(covered) / double(count.size());
+  return covered;
+}
+
+// Dilates every image into the uncovered texels, one ring per pass (U wraps, V clamps);
+// returns the texels filled.
+long dilate(int W, int H, std::vector<char>& have, std::vector<Image>& acc) {
+  long dilated = 0;
   std::vector<size_t> frontier;
   for (size_t i = 0; i < have.size(); ++i)
     if (!have[i]) frontier.push_back(i);
@@ -313,38 +331,80 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
         for (int c = 0; c < img.channels; ++c) dst[c] /= float(n);
       }
     for (size_t i : filled) have[i] = 1;
-    out.dilated_texels += long(filled.size());
+    dilated += long(filled.size());
     frontier.swap(rest);
   }
+  return dilated;
+}
+
+// The checker is a pattern of the image itself: square cells of about 1/32 of the longer
+// side, 10% and 90% grey as displayed (stored linear).
+void paintChecker(Image& img, int W, int H) {
+  const float dark = srgbToLinear(0.1f), light = srgbToLinear(0.9f);
+  const int cell = std::max(1, std::max(W, H) / 32);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float v = ((x / cell + y / cell) % 2) ? light : dark;
+      float* p = img.at(x, y);
+      p[0] = p[1] = p[2] = v;
+    }
+}
+
+// Seam: compare the first and last columns with the first and second.
+void measureSeam(const std::vector<Image>& acc, int W, int H, BakeOutput& out) {
+  if (acc.empty() || W <= 2) return;
+  const Image& img = acc[0];
+  double seam = 0, adj = 0;
+  for (int y = 0; y < H; ++y)
+    for (int c = 0; c < img.channels; ++c) {
+      seam += std::abs(img.at(0, y)[c] - img.at(W - 1, y)[c]);
+      adj += std::abs(img.at(0, y)[c] - img.at(1, y)[c]);
+    }
+  out.seam_difference = seam / (H * img.channels);
+  out.adjacent_column_difference = adj / (H * img.channels);
+}
+
+}  // namespace
+
+BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvaluator& eval, const BakeRequest& req) {
+  if (req.samples < 1 || req.samples > 64) throw InputError("--samples must be between 1 and 64");
+  const int W = L.width, H = L.height;
+  BakeOutput out;
+  // Accumulators: one float image per bake plus a per-texel sample count.
+  std::vector<Image> acc;
+  for (const auto& b : req.bakes) acc.emplace_back(W, H, channelsOf(b), 0.f);
+  std::vector<uint16_t> count(size_t(W) * size_t(H), 0);
+  const std::vector<Eigen::Vector2f> offsets = sampleOffsets(req.samples);
+  std::vector<float> face_scale;
+  const std::vector<FaceRaster> faces = rasterFaces(M, L, face_scale);
+  std::vector<Kind> kinds;
+  for (const auto& b : req.bakes)
+    kinds.push_back(b == "color" ? Kind::Color : b == "normal" ? Kind::Normal : b == "normal_object" ? Kind::NormalObject
+                    : b == "position" ? Kind::Position : b == "checker" ? Kind::Checker : Kind::Scale);
+  unsigned needs = 0;
+  for (Kind k : kinds)
+    needs |= k == Kind::Color ? kNeedColor : k == Kind::Position ? kNeedPosition : k == Kind::NormalObject ? kNeedSmoothNormal
+           : k == Kind::Normal ? kNeedFrame : 0u;
+  const unsigned sample_needs = needs & kNeedColor, texel_needs = needs & ~unsigned(kNeedColor);
+
+  // Rasterize in bands of rows, one thread each (the images do not depend on the count).
+  const BandRasterizer band{faces, face_scale, offsets, kinds, eval, sample_needs, texel_needs, W, acc, count};
+  const int T = std::max(1, std::min(req.threads, H));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < T; ++t) pool.emplace_back(band, H * t / T, H * (t + 1) / T);
+  for (auto& th : pool) th.join();
+
+  // Normalize covered texels; dilate into the rest (U wraps, V clamps).
+  std::vector<char> have(count.size(), 0);
+  out.coverage = double(normalizeCovered(count, kinds, acc, have)) / double(count.size());
+  out.dilated_texels = dilate(W, H, have, acc);
   // Normal maps are stored encoded, n -> (n + 1) / 2, as they are written.
   for (size_t b = 0; b < req.bakes.size(); ++b)
-    if (kinds[b] == Normal || kinds[b] == NormalObject)
+    if (kinds[b] == Kind::Normal || kinds[b] == Kind::NormalObject)
       for (auto& v : acc[b].pixels) v = 0.5f * (v + 1.f);
-  // The checker is a pattern of the image itself: square cells of about 1/32 of the longer
-  // side, 10% and 90% grey as displayed (stored linear).
-  const float dark = srgbToLinear(0.1f), light = srgbToLinear(0.9f);
-  for (size_t b = 0; b < req.bakes.size(); ++b) {
-    if (req.bakes[b] != "checker") continue;
-    const int cell = std::max(1, std::max(W, H) / 32);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const float v = ((x / cell + y / cell) % 2) ? light : dark;
-        float* p = acc[b].at(x, y);
-        p[0] = p[1] = p[2] = v;
-      }
-  }
-  // Seam: compare the first and last columns with the first and second.
-  if (!acc.empty() && W > 2) {
-    const Image& img = acc[0];
-    double seam = 0, adj = 0;
-    for (int y = 0; y < H; ++y)
-      for (int c = 0; c < img.channels; ++c) {
-        seam += std::abs(img.at(0, y)[c] - img.at(W - 1, y)[c]);
-        adj += std::abs(img.at(0, y)[c] - img.at(1, y)[c]);
-      }
-    out.seam_difference = seam / (H * img.channels);
-    out.adjacent_column_difference = adj / (H * img.channels);
-  }
+  for (size_t b = 0; b < req.bakes.size(); ++b)
+    if (kinds[b] == Kind::Checker) paintChecker(acc[b], W, H);
+  measureSeam(acc, W, H, out);
   for (size_t b = 0; b < req.bakes.size(); ++b) out.images[req.bakes[b]] = std::move(acc[b]);
   return out;
 }

@@ -81,9 +81,14 @@ double reduceAngle(double a) {
   return r;
 }
 
-SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const SlitMapOptions& opt,
-                       Progress& progress, const std::string& file) {
-  const int n = int(loops.size());
+namespace {
+
+constexpr double kTwoPi = 2 * M_PI;
+
+// The steps of computeSlitMap (Yin, Dai, Gu et al., section 4), in order.
+
+// The loop choice: two different loops among at least two.
+void checkLoopChoice(int n, const SlitMapOptions& opt, const std::string& file) {
   if (n < 2) throw InputError(fileMessage(file, "the slit map needs at least two boundary loops"));
   if (opt.outer < 0 || opt.outer >= n)
     throw InputError(fileMessage(file, "--outer " + std::to_string(opt.outer) + " is out of range (mesh has " +
@@ -94,16 +99,21 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   if (opt.outer == opt.inner)
     throw InputError(fileMessage(file, "--outer and --inner must name different boundary loops (both are " +
                                            std::to_string(opt.outer) + ")"));
-  const double two_pi = 2 * M_PI;
-  SlitMap S;
-  S.outer = opt.outer;
-  S.inner = opt.inner;
-  S.role.assign(size_t(n), LoopRole::Slit);
-  S.role[size_t(opt.outer)] = LoopRole::Outer;
-  S.role[size_t(opt.inner)] = LoopRole::Inner;
+}
 
-  progress.begin("assemble");
+// The unknowns of the reduced Laplacian: one per interior vertex, then one per loop other
+// than gamma_outer (each loop is held at one level: Dirichlet on gamma_outer, the levels of
+// the others are unknowns with zero or 2 pi flux).
+struct Columns {
+  std::vector<int> loop_of;   // per vertex: its loop, or -1
+  std::vector<int> col;       // per vertex: its unknown, or -1 on gamma_outer
+  std::vector<int> loop_col;  // per loop: its level's unknown, or -1 for gamma_outer
+  int nc = 0;
+};
+Columns numberUnknowns(const TriMesh& M, const std::vector<BoundaryLoop>& loops, int outer) {
+  const int n = int(loops.size());
   const size_t nv = M.n_vertices();
+  Columns C;
   std::vector<int> loop_of(nv, -1);
   for (int k = 0; k < n; ++k)
     for (auto v : loops[size_t(k)].vertices) loop_of[size_t(v.idx())] = k;
@@ -115,33 +125,32 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   std::vector<int> loop_col(size_t(n), -1);
   int nc = ni;
   for (int k = 0; k < n; ++k)
-    if (k != opt.outer) loop_col[size_t(k)] = nc++;
+    if (k != outer) loop_col[size_t(k)] = nc++;
   for (size_t i = 0; i < nv; ++i)
     if (loop_of[i] >= 0) col[i] = loop_col[size_t(loop_of[i])];
-  S.unknowns = nc;
+  C.nc = nc;
+  C.loop_of = std::move(loop_of);
+  C.col = std::move(col);
+  C.loop_col = std::move(loop_col);
+  return C;
+}
 
-  const std::vector<double> hw = halfedgeCotanWeights(M);
-  const std::vector<double> ew = edgeCotanWeights(M, hw);
-  const Eigen::SparseMatrix<double> A = assembleReducedLaplacian(M, ew, col, nc);
-
-  progress.begin("factorize");
-  SpdSolver solver(opt.ordering);
-  solver.factorize(A);
-  S.solver = solver.name();
-  S.ordering = solver.ordering();
-  S.factor_nonzeros = solver.factorNonzeros();
-
-  // ---- u ----
-  progress.begin("solve_u");
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(nc);
-  b[loop_col[size_t(opt.inner)]] = -two_pi;
+// u: harmonic, 0 on gamma_outer, flux 2 pi out of gamma_outer and into gamma_inner, zero
+// flux through each slit. Returns the Laplacian of u per vertex (the flux density).
+std::vector<double> solveU(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const SlitMapOptions& opt,
+                           const Columns& C, const std::vector<double>& ew, SpdSolver& solver, SlitMap& S) {
+  const int n = int(loops.size());
+  const size_t nv = M.n_vertices();
+  const double two_pi = kTwoPi;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(C.nc);
+  b[C.loop_col[size_t(opt.inner)]] = -two_pi;
   Eigen::VectorXd xu = solver.solve(b, &S.residual_u);
   S.u.assign(nv, 0.0);
   for (size_t i = 0; i < nv; ++i)
-    if (col[i] >= 0) S.u[i] = xu[col[i]];
+    if (C.col[i] >= 0) S.u[i] = xu[C.col[i]];
   S.level.assign(size_t(n), 0.0);
   for (int k = 0; k < n; ++k)
-    if (k != opt.outer) S.level[size_t(k)] = xu[loop_col[size_t(k)]];
+    if (k != opt.outer) S.level[size_t(k)] = xu[C.loop_col[size_t(k)]];
   S.log_rho = S.level[size_t(opt.inner)];
   const std::vector<double> F = applyLaplacian(M, ew, S.u);
   S.flux.assign(size_t(n), 0.0);
@@ -151,14 +160,18 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
     const double want = k == opt.outer ? two_pi : k == opt.inner ? -two_pi : 0.0;
     S.flux_error = std::max(S.flux_error, std::abs(S.flux[size_t(k)] - want));
   }
-  if (!(S.log_rho < 0)) throw InternalError(fileMessage(file, "harmonic solve gave log rho >= 0"));
+  return F;
+}
 
-  // ---- cut path gamma_inner -> gamma_outer through interior vertices ----
-  progress.begin("cut");
+// The cut path gamma_inner -> gamma_outer through interior vertices, and the corners on its
+// high side (where v jumps by 2 pi).
+void findCut(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const SlitMapOptions& opt, const Columns& C,
+             const std::string& file, SlitMap& S) {
+  const size_t nv = M.n_vertices();
   {
     std::vector<char> is_target(nv, 0), passable(nv, 0);
     for (auto v : loops[size_t(opt.outer)].vertices) is_target[size_t(v.idx())] = 1;
-    for (size_t i = 0; i < nv; ++i) passable[i] = loop_of[i] < 0;
+    for (size_t i = 0; i < nv; ++i) passable[i] = C.loop_of[i] < 0;
     S.cut = shortestPath(M, loops[size_t(opt.inner)].vertices, is_target, passable);
     if (S.cut.empty())
       throw InputError(fileMessage(file, "no path through the interior joins the inner and the outer boundary loop"));
@@ -168,8 +181,18 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   for (const auto& corners : cornersRightOfPath(M, S.cut))
     for (auto h : corners) S.on_cut_high_side[size_t(h.idx())] = 1;
 
-  // ---- v: boundary data d (low-side values on the cut), corner jumps, one solve ----
-  progress.begin("solve_v");
+  S.on_cut_high_side.assign(M.n_halfedges(), 0);
+  for (const auto& corners : cornersRightOfPath(M, S.cut))
+    for (auto h : corners) S.on_cut_high_side[size_t(h.idx())] = 1;
+}
+
+// v's boundary data d: along each loop, the integral of u's flux (the conjugate's
+// boundary values), low-side values on the cut; slits aligned with their two sides.
+std::vector<double> boundaryDataOfV(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
+                                    const SlitMapOptions& opt, const std::vector<double>& F, const SlitMap& S) {
+  const int n = int(loops.size());
+  const size_t nv = M.n_vertices();
+  const double two_pi = kTwoPi;
   std::vector<double> d(nv, 0.0);
   for (int k = 0; k < n; ++k) {
     std::vector<VertexHandle> q = loops[size_t(k)].vertices;
@@ -192,6 +215,15 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
       d[size_t(q[0].idx())] -= two_pi;  // low side of the cut at its inner end
     }
   }
+  return d;
+}
+
+// v = d + the harmonic correction with the 2 pi corner jumps across the cut, one solve with
+// the same factor; per corner (halfedge) values.
+void solveV(const TriMesh& M, const std::vector<double>& hw, const std::vector<double>& ew, const Columns& C,
+            const std::vector<double>& d, SpdSolver& solver, SlitMap& S, std::vector<double>& vt) {
+  const size_t nv = M.n_vertices();
+  const double two_pi = kTwoPi;
   std::vector<double> y = applyLaplacian(M, ew, d);
   for (auto f : M.faces()) {
     for (auto h : M.fh_range(f)) {
@@ -214,15 +246,20 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
       }
     }
   }
-  Eigen::VectorXd bv = Eigen::VectorXd::Zero(nc);
+  Eigen::VectorXd bv = Eigen::VectorXd::Zero(C.nc);
   for (size_t i = 0; i < nv; ++i)
-    if (col[i] >= 0) bv[col[i]] -= y[i];
+    if (C.col[i] >= 0) bv[C.col[i]] -= y[i];
   Eigen::VectorXd xv = solver.solve(bv, &S.residual_v);
-  std::vector<double> vt(nv);
-  for (size_t i = 0; i < nv; ++i) vt[i] = d[i] + (col[i] >= 0 ? xv[col[i]] : 0.0);
+  for (size_t i = 0; i < nv; ++i) vt[i] = d[i] + (C.col[i] >= 0 ? xv[C.col[i]] : 0.0);
   S.v.assign(M.n_halfedges(), 0.0);
   for (auto h : M.halfedges())
     if (!M.is_boundary(h)) S.v[size_t(h.idx())] = vt[size_t(M.to_vertex_handle(h).idx())] + (S.on_cut_high_side[size_t(h.idx())] ? two_pi : 0.0);
+}
+
+// The range of v over each loop ([0, 2 pi] for gamma_outer and gamma_inner).
+void loopRangesOfV(const std::vector<BoundaryLoop>& loops, const std::vector<double>& vt, SlitMap& S) {
+  const int n = int(loops.size());
+  const double two_pi = kTwoPi;
   S.v_min.assign(size_t(n), 0.0);
   S.v_max.assign(size_t(n), 0.0);
   for (int k = 0; k < n; ++k) {
@@ -235,6 +272,45 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
     S.v_min[size_t(k)] = lo;
     S.v_max[size_t(k)] = hi;
   }
+}
+
+}  // namespace
+
+SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const SlitMapOptions& opt,
+                       Progress& progress, const std::string& file) {
+  const int n = int(loops.size());
+  checkLoopChoice(n, opt, file);
+  SlitMap S;
+  S.outer = opt.outer;
+  S.inner = opt.inner;
+  S.role.assign(size_t(n), LoopRole::Slit);
+  S.role[size_t(opt.outer)] = LoopRole::Outer;
+  S.role[size_t(opt.inner)] = LoopRole::Inner;
+
+  progress.begin("assemble");
+  const Columns C = numberUnknowns(M, loops, opt.outer);
+  S.unknowns = C.nc;
+  const std::vector<double> hw = halfedgeCotanWeights(M);
+  const std::vector<double> ew = edgeCotanWeights(M, hw);
+  const Eigen::SparseMatrix<double> A = assembleReducedLaplacian(M, ew, C.col, C.nc);
+
+  progress.begin("factorize");
+  SpdSolver solver(opt.ordering);
+  solver.factorize(A);
+  S.solver = solver.name();
+  S.ordering = solver.ordering();
+  S.factor_nonzeros = solver.factorNonzeros();
+
+  progress.begin("solve_u");
+  const std::vector<double> F = solveU(M, loops, opt, C, ew, solver, S);
+  if (!(S.log_rho < 0)) throw InternalError(fileMessage(file, "harmonic solve gave log rho >= 0"));
+  progress.begin("cut");
+  findCut(M, loops, opt, C, file, S);
+  progress.begin("solve_v");
+  const std::vector<double> d = boundaryDataOfV(M, loops, opt, F, S);
+  std::vector<double> vt(M.n_vertices());
+  solveV(M, hw, ew, C, d, solver, S, vt);
+  loopRangesOfV(loops, vt, S);
   progress.end();
   return S;
 }

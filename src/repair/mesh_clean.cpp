@@ -95,28 +95,19 @@ CleanMesh cleanMesh(const SourceMesh& src, const CleanOptions& opt) {
   return out;
 }
 
-void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
-  out.report = CleanReport();
-  CleanReport& R = out.report;
-  out.source_path = src.path;
-  out.texture = src.base_color;
-  R.input_vertices = long(src.positions.size());
-  R.input_faces = src.polygons_read;
-  R.polygons_triangulated = src.polygons_triangulated;
+namespace {
+
+// The steps of cleanMesh, in order; each reads what the steps before it produced.
+// F: the faces (welded vertex indices), src_face: the source triangle of each,
+// mate: the paired half-edge of half-edge 3f+k (edge F[f][k] -> F[f][k+1]) or -1,
+// G: per corner, its fan (the vertex it becomes).
+
+// 2a. Faces with a repeated vertex or zero area are dropped.
+void dropDegenerateFaces(const SourceMesh& src, const std::vector<int>& rep, CleanReport& R,
+                         std::vector<std::array<int, 3>>& F, std::vector<int>& src_face) {
   const std::vector<Eigen::Vector3d>& P = src.positions;
-  const bool has_uv = !src.corner_uv.empty();
-  const bool has_color = !src.vertex_colors.empty();
-
-  // 1. Weld.
-  std::vector<int> rep = weldVertices(P, opt.weld_eps);
-  for (size_t i = 0; i < rep.size(); ++i)
-    if (rep[i] != int(i)) ++R.welded_vertices;
-
-  // 2. Faces: repeated index, zero area, duplicates.
   const double diag = boundingBoxDiagonal(P);
   const double area_eps = 1e-12 * diag * diag;
-  std::vector<std::array<int, 3>> F;
-  std::vector<int> src_face;  // index into src.triangles
   F.reserve(src.triangles.size());
   for (size_t f = 0; f < src.triangles.size(); ++f) {
     std::array<int, 3> t{rep[src.triangles[f][0]], rep[src.triangles[f][1]], rep[src.triangles[f][2]]};
@@ -126,69 +117,75 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
     F.push_back(t);
     src_face.push_back(int(f));
   }
-  {
-    std::vector<int> order(F.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::vector<std::array<int, 3>> keys(F.size());
-    for (size_t f = 0; f < F.size(); ++f) { keys[f] = F[f]; std::sort(keys[f].begin(), keys[f].end()); }
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
-    std::vector<char> keep(F.size(), 1);
-    for (size_t i = 1; i < order.size(); ++i)
-      if (keys[order[i]] == keys[order[i - 1]]) { keep[order[i]] = 0; ++R.duplicate_faces; }
-    size_t w = 0;
-    for (size_t f = 0; f < F.size(); ++f)
-      if (keep[f]) { F[w] = F[f]; src_face[w] = src_face[f]; ++w; }
-    F.resize(w);
-    src_face.resize(w);
-  }
-  if (F.empty())
-    throw InputError(fileMessage(src.path, "every face is degenerate (zero area or repeated vertices); nothing to map"));
+}
 
-  // 3. Pair faces across edges. Half-edge id = 3*f + k is the edge F[f][k] -> F[f][(k+1)%3].
+// 2b. Faces with the same three vertices (in any order) are kept once, the first in file order.
+void dropDuplicateFaces(CleanReport& R, std::vector<std::array<int, 3>>& F, std::vector<int>& src_face) {
+  std::vector<int> order(F.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<std::array<int, 3>> keys(F.size());
+  for (size_t f = 0; f < F.size(); ++f) { keys[f] = F[f]; std::sort(keys[f].begin(), keys[f].end()); }
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
+  std::vector<char> keep(F.size(), 1);
+  for (size_t i = 1; i < order.size(); ++i)
+    if (keys[order[i]] == keys[order[i - 1]]) { keep[order[i]] = 0; ++R.duplicate_faces; }
+  size_t w = 0;
+  for (size_t f = 0; f < F.size(); ++f)
+    if (keep[f]) { F[w] = F[f]; src_face[w] = src_face[f]; ++w; }
+  F.resize(w);
+  src_face.resize(w);
+}
+
+// 3. Pair faces across edges; on an edge of 3+ faces, opposite-oriented half-edges are paired
+//    in face order and the rest detached.
+std::vector<int> pairHalfEdges(const std::vector<std::array<int, 3>>& F, CleanReport& R) {
   const int nf = int(F.size());
   std::vector<int> mate(size_t(3 * nf), -1);
-  {
-    std::vector<std::pair<unsigned long long, int>> edges(static_cast<size_t>(3 * nf));
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        unsigned a = unsigned(F[f][k]), b = unsigned(F[f][(k + 1) % 3]);
-        edges[size_t(3 * f + k)] = {(static_cast<unsigned long long>(std::min(a, b)) << 32) | std::max(a, b), 3 * f + k};
-      }
-    std::sort(edges.begin(), edges.end());
-    for (size_t i = 0; i < edges.size();) {
-      size_t j = i;
-      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
-      const size_t cnt = j - i;
-      if (cnt == 2) {
-        mate[edges[i].second] = edges[i + 1].second;
-        mate[edges[i + 1].second] = edges[i].second;
-      } else if (cnt > 2) {
-        ++R.nonmanifold_edges;
-        // Pair opposite-oriented half-edges in face order; detach the rest.
-        std::vector<int> hs;
-        for (size_t k = i; k < j; ++k) hs.push_back(edges[k].second);
-        std::vector<char> used(hs.size(), 0);
-        for (size_t a = 0; a < hs.size(); ++a) {
-          if (used[a]) continue;
-          const int fa = hs[a] / 3, ka = hs[a] % 3;
-          for (size_t b = a + 1; b < hs.size(); ++b) {
-            if (used[b]) continue;
-            const int fb = hs[b] / 3, kb = hs[b] % 3;
-            if (F[fa][ka] == F[fb][(kb + 1) % 3]) {
-              used[a] = used[b] = 1;
-              mate[hs[a]] = hs[b];
-              mate[hs[b]] = hs[a];
-              break;
-            }
+  std::vector<std::pair<unsigned long long, int>> edges(static_cast<size_t>(3 * nf));
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      unsigned a = unsigned(F[f][k]), b = unsigned(F[f][(k + 1) % 3]);
+      edges[size_t(3 * f + k)] = {(static_cast<unsigned long long>(std::min(a, b)) << 32) | std::max(a, b), 3 * f + k};
+    }
+  std::sort(edges.begin(), edges.end());
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+    const size_t cnt = j - i;
+    if (cnt == 2) {
+      mate[edges[i].second] = edges[i + 1].second;
+      mate[edges[i + 1].second] = edges[i].second;
+    } else if (cnt > 2) {
+      ++R.nonmanifold_edges;
+      // Pair opposite-oriented half-edges in face order; detach the rest.
+      std::vector<int> hs;
+      for (size_t k = i; k < j; ++k) hs.push_back(edges[k].second);
+      std::vector<char> used(hs.size(), 0);
+      for (size_t a = 0; a < hs.size(); ++a) {
+        if (used[a]) continue;
+        const int fa = hs[a] / 3, ka = hs[a] % 3;
+        for (size_t b = a + 1; b < hs.size(); ++b) {
+          if (used[b]) continue;
+          const int fb = hs[b] / 3, kb = hs[b] % 3;
+          if (F[fa][ka] == F[fb][(kb + 1) % 3]) {
+            used[a] = used[b] = 1;
+            mate[hs[a]] = hs[b];
+            mate[hs[b]] = hs[a];
+            break;
           }
         }
-        for (size_t a = 0; a < hs.size(); ++a) R.detached_faces += used[a] ? 0 : 1;
       }
-      i = j;
+      for (size_t a = 0; a < hs.size(); ++a) R.detached_faces += used[a] ? 0 : 1;
     }
+    i = j;
   }
+  return mate;
+}
 
-  // 4. Orient each edge-connected component consistently (BFS from its lowest face).
+// 4. Orient each edge-connected component consistently (BFS from its lowest face); a
+//    non-orientable loop is cut where it closes. Mates are re-indexed for the flipped faces.
+void orientComponents(std::vector<std::array<int, 3>>& F, std::vector<int>& mate, CleanReport& R) {
+  const int nf = int(F.size());
   std::vector<char> flipped(size_t(nf), 0), seen(size_t(nf), 0);
   auto vert = [&](int h) {  // source vertex of half-edge h in the current orientation
     const int f = h / 3, k = h % 3;
@@ -245,11 +242,16 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
     mate.swap(m2);
   }
 
-  // 5. Split non-manifold vertices: corners (3f+k at F[f][k]) joined across paired edges
-  //    form the fans; each fan becomes its own vertex. Where fans joined through different
-  //    pairs at one edge (an edge of 4+ faces whose sheets touch around a vertex), an edge of
-  //    the result would still carry more than two faces: cut the extra pairs and repeat.
-  const int nv_in = int(P.size());
+}
+
+// 5. Split non-manifold vertices: corners (3f+k at F[f][k]) joined across paired edges
+//    form the fans; each fan becomes its own vertex. Where fans joined through different
+//    pairs at one edge (an edge of 4+ faces whose sheets touch around a vertex), an edge of
+//    the result would still carry more than two faces: cut the extra pairs and repeat.
+std::vector<std::array<int, 3>> splitNonManifoldVertices(const std::vector<std::array<int, 3>>& F, int nv_in,
+                                                         const std::string& path, std::vector<int>& mate,
+                                                         CleanReport& R) {
+  const int nf = int(F.size());
   std::vector<std::array<int, 3>> G(F.size());  // corner -> fan id (its union-find root)
   UnionFind fan{size_t(3 * nf)};
   for (int pass = 0;; ++pass) {
@@ -311,7 +313,7 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
       i = j;
     }
     if (!changed) break;
-    if (pass > 64) throw InternalError(fileMessage(src.path, "could not separate non-manifold edges"));
+    if (pass > 64) throw InternalError(fileMessage(path, "could not separate non-manifold edges"));
   }
   // Count vertices split once (a vertex with 3 fans counts once).
   {
@@ -322,8 +324,15 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
     for (int v = 0; v < nv_in; ++v) R.nonmanifold_vertices += fans[size_t(v)] > 1 ? 1 : 0;
   }
 
-  // 6. Components over paired edges.
-  UnionFind comp{size_t(nf)};
+  return G;
+}
+
+// 6. Components over paired edges, ordered by decreasing face count (stable); the report
+//    gets their sizes. Fills comp and returns the root face of the chosen component.
+int chooseComponent(const std::vector<std::array<int, 3>>& F, const std::vector<int>& mate,
+                    const std::vector<std::array<int, 3>>& G, const CleanOptions& opt, const std::string& path,
+                    CleanReport& R, UnionFind& comp) {
+  const int nf = int(F.size());
   for (int h = 0; h < 3 * nf; ++h)
     if (mate[h] > h) comp.unite(h / 3, mate[h] / 3);
   std::vector<int> comp_faces(size_t(nf), 0);
@@ -348,20 +357,32 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
   }
   const int chosen = opt.component < 0 ? 0 : opt.component;
   if (chosen >= int(roots.size()))
-    throw InputError(fileMessage(src.path, "--component " + std::to_string(opt.component) + " is out of range (mesh has " +
+    throw InputError(fileMessage(path, "--component " + std::to_string(opt.component) + " is out of range (mesh has " +
                                                std::to_string(roots.size()) + " components)"));
   R.chosen_component = chosen;
-  const int chosen_root = roots[size_t(chosen)];
+  return roots[size_t(chosen)];
 
-  // 7. Unreferenced vertices (in the whole cleaned mesh, before choosing a component).
-  {
-    std::vector<char> used(size_t(nv_in), 0);
-    for (const auto& t : F) used[size_t(t[0])] = used[size_t(t[1])] = used[size_t(t[2])] = 1;
-    for (int v = 0; v < nv_in; ++v)
-      if (!used[size_t(v)] && rep[size_t(v)] == v) ++R.unreferenced_vertices;
-  }
+}
 
-  // 8. Build the OpenMesh mesh of the chosen component (vertices in first-use order).
+// 7. Unreferenced vertices (in the whole cleaned mesh, before choosing a component).
+long countUnreferencedVertices(const std::vector<std::array<int, 3>>& F, const std::vector<int>& rep, int nv_in) {
+  long count = 0;
+  std::vector<char> used(size_t(nv_in), 0);
+  for (const auto& t : F) used[size_t(t[0])] = used[size_t(t[1])] = used[size_t(t[2])] = 1;
+  for (int v = 0; v < nv_in; ++v)
+    if (!used[size_t(v)] && rep[size_t(v)] == v) ++count;
+  return count;
+}
+
+// 8. The OpenMesh mesh of the chosen component (vertices in first-use order), with the
+//    source colours and corner UVs carried over.
+void buildChosenComponent(const SourceMesh& src, const std::vector<int>& rep, const std::vector<std::array<int, 3>>& F,
+                          const std::vector<int>& src_face, const std::vector<std::array<int, 3>>& G,
+                          UnionFind& comp, int chosen_root, CleanReport& R, CleanMesh& out) {
+  const int nf = int(F.size());
+  const std::vector<Eigen::Vector3d>& P = src.positions;
+  const bool has_uv = !src.corner_uv.empty();
+  const bool has_color = !src.vertex_colors.empty();
   FaceSoup soup;
   std::vector<int> new_index(size_t(3 * nf), -1);
   for (int f = 0; f < nf; ++f) {
@@ -390,8 +411,42 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
     }
   }
   buildFromSoup(soup, out.mesh);
-  out.has_uv = has_uv;
-  out.has_color = has_color;
+}
+
+}  // namespace
+
+void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
+  out.report = CleanReport();
+  CleanReport& R = out.report;
+  out.source_path = src.path;
+  out.texture = src.base_color;
+  R.input_vertices = long(src.positions.size());
+  R.input_faces = src.polygons_read;
+  R.polygons_triangulated = src.polygons_triangulated;
+  const int nv_in = int(src.positions.size());
+
+  // 1. Weld.
+  std::vector<int> rep = weldVertices(src.positions, opt.weld_eps);
+  for (size_t i = 0; i < rep.size(); ++i)
+    if (rep[i] != int(i)) ++R.welded_vertices;
+  // 2. Faces: repeated index, zero area, duplicates.
+  std::vector<std::array<int, 3>> F;
+  std::vector<int> src_face;  // index into src.triangles
+  dropDegenerateFaces(src, rep, R, F, src_face);
+  dropDuplicateFaces(R, F, src_face);
+  if (F.empty())
+    throw InputError(fileMessage(src.path, "every face is degenerate (zero area or repeated vertices); nothing to map"));
+  // 3.-5. Pairing, orientation, non-manifold vertices.
+  std::vector<int> mate = pairHalfEdges(F, R);
+  orientComponents(F, mate, R);
+  const std::vector<std::array<int, 3>> G = splitNonManifoldVertices(F, nv_in, src.path, mate, R);
+  // 6.-8. Components, unreferenced vertices, the mesh of the chosen component.
+  UnionFind comp{F.size()};
+  const int chosen_root = chooseComponent(F, mate, G, opt, src.path, R, comp);
+  R.unreferenced_vertices = countUnreferencedVertices(F, rep, nv_in);
+  buildChosenComponent(src, rep, F, src_face, G, comp, chosen_root, R, out);
+  out.has_uv = !src.corner_uv.empty();
+  out.has_color = !src.vertex_colors.empty();
 }
 
 }  // namespace slitmap

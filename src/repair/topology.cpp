@@ -337,13 +337,12 @@ std::vector<VertexHandle> shortestPath(const TriMesh& M, const std::vector<Verte
   return {};
 }
 
-TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std::string& file) {
-  TopologyResult R;
-  R.boundaries_in = int(boundaryLoops(M).size());
-  R.genus_in = (2 - eulerCharacteristic(M) - R.boundaries_in) / 2;
-  if (R.genus_in < 0) throw InternalError(fileMessage(file, "negative genus after cleaning"));
+namespace {
 
-  // 1. Handle cuts.
+// The steps of prepareTopology, in order, each recording its edits in R.modifications.
+
+// 1. Handle cuts: cut along a non-separating loop until the genus is 0.
+void cutHandles(TriMesh& M, const std::string& file, TopologyResult& R) {
   for (int g = R.genus_in; g > 0; --g) {
     auto cycle = findHandleLoop(M);
     if (cycle.empty())
@@ -365,7 +364,10 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     R.modifications.push_back(mod);
   }
 
-  // 2. Punctures: the user's first, then automatic ones up to two boundary loops.
+}
+
+// 2a. The user's punctures (--puncture): the puncturable vertex nearest to each point.
+void punctureAtUserPoints(TriMesh& M, const TopologyOptions& opt, const std::string& file, TopologyResult& R) {
   for (const auto& target : opt.punctures) {
     VertexHandle best;
     double bd = std::numeric_limits<double>::infinity();
@@ -381,6 +383,11 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     mod.detail = "punctured the one-ring of the vertex nearest to " + formatPoint(target) + " at " + formatPoint(mod.position);
     R.modifications.push_back(mod);
   }
+}
+
+// 2b. Automatic punctures up to two boundary loops: a disk at the vertex farthest from its
+//     boundary along the surface, a closed surface at the two ends of a double sweep.
+void punctureUpToTwoLoops(TriMesh& M, const std::string& file, TopologyResult& R) {
   for (int guard = 0; guard < 2; ++guard) {
     const auto loops = boundaryLoops(M);
     if (loops.size() >= 2) break;
@@ -425,9 +432,10 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     mod.detail = why + ", " + formatPoint(mod.position);
     R.modifications.push_back(mod);
   }
-  if (boundaryLoops(M).size() < 2) throw InputError(fileMessage(file, "could not bring the mesh to two boundary loops"));
+}
 
-  // 3. Same-loop interior edges.
+// 3. Interior edges whose endpoints lie on one boundary loop (ears, bridges, chords) are split.
+void splitSameLoopChords(TriMesh& M, TopologyResult& R) {
   R.edges_split = splitSameLoopEdges(M);
   if (R.edges_split > 0) {
     Modification mod;
@@ -437,10 +445,13 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
                  " interior edges whose endpoints lie on one boundary loop (ears, bridges, chords)";
     R.modifications.push_back(mod);
   }
-  // 4. Non-Delaunay edges (cot alpha + cot beta < 0) break the discrete maximum principle:
-  //    at a boundary they make the flux of u negative at a vertex, and the boundary image
-  //    folds back. Split such edges at their midpoints (splitting halves the large opposite
-  //    angles) for a few rounds.
+}
+
+// 4. Non-Delaunay edges (cot alpha + cot beta < 0) break the discrete maximum principle:
+//    at a boundary they make the flux of u negative at a vertex, and the boundary image
+//    folds back. Split such edges at their midpoints (splitting halves the large opposite
+//    angles) for a few rounds.
+void splitNonDelaunayNearBoundary(TriMesh& M, TopologyResult& R) {
   long delaunay_splits = 0;
   for (int round = 0; round < 6; ++round) {
     std::vector<std::pair<int, int>> bad;
@@ -470,9 +481,11 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
                  " non-Delaunay edges near the boundary (negative cotan weight) so the boundary image stays monotone";
     R.modifications.push_back(mod);
   }
-  R.loops = boundaryLoops(M);
-  // Each puncture's loop is the link of the removed vertex: the loop whose farthest vertex
-  // is nearest to the removed position.
+}
+
+// 5. Each puncture's loop is the link of the removed vertex: the loop whose farthest vertex
+//    is nearest to the removed position.
+void findPoles(const TriMesh& M, TopologyResult& R) {
   for (const auto& mod : R.modifications) {
     if (mod.kind != "puncture") continue;
     Pole pole;
@@ -486,6 +499,23 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
     if (pole.loop < 0) continue;
     R.poles.push_back(pole);
   }
+}
+
+}  // namespace
+
+TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std::string& file) {
+  TopologyResult R;
+  R.boundaries_in = int(boundaryLoops(M).size());
+  R.genus_in = (2 - eulerCharacteristic(M) - R.boundaries_in) / 2;
+  if (R.genus_in < 0) throw InternalError(fileMessage(file, "negative genus after cleaning"));
+  cutHandles(M, file, R);                                  // 1.
+  punctureAtUserPoints(M, opt, file, R);                   // 2.
+  punctureUpToTwoLoops(M, file, R);
+  if (boundaryLoops(M).size() < 2) throw InputError(fileMessage(file, "could not bring the mesh to two boundary loops"));
+  splitSameLoopChords(M, R);                               // 3.
+  splitNonDelaunayNearBoundary(M, R);                      // 4.
+  R.loops = boundaryLoops(M);
+  findPoles(M, R);                                         // 5.
   return R;
 }
 
