@@ -329,6 +329,291 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
 
 }  // namespace
 
+namespace {
+
+// The steps of evenLayout, in order.
+
+// The start: the conformal map in texel-isotropic units (x = v a / 2 pi, y = u / log rho),
+// with the levels exactly 0, 1 and each slit's own.
+void conformalStart(const Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops, double a,
+                    std::vector<double>& X, std::vector<double>& Y) {
+  const double sx = a / (2 * M_PI), sy = 1 / S.log_rho;
+  std::vector<char> seen(size_t(P.nv), 0);
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = P.fv[size_t(f)][size_t(c)];
+      if (seen[size_t(v)]) continue;
+      seen[size_t(v)] = 1;
+      X[size_t(v)] = (S.v[size_t(P.fh[size_t(f)][size_t(c)])] - 2 * M_PI * P.off[size_t(f)][size_t(c)]) * sx;
+      Y[size_t(v)] = S.u[size_t(v)] * sy;
+    }
+  for (size_t k = 0; k < loops.size(); ++k) {  // levels exactly 0, 1 and the slit's own
+    const double lv = S.role[k] == LoopRole::Outer ? 0.0 : S.role[k] == LoopRole::Inner ? 1.0 : S.level[k] * sy;
+    for (auto v : loops[k].vertices) Y[size_t(v.idx())] = lv;
+  }
+}
+
+// Faces whose Jacobian became positive join the barrier (the symmetric Dirichlet term);
+// returns how many stay outside.
+long updateBarrier(const Problem& P, const std::vector<double>& X, const std::vector<double>& Y, double a,
+                   std::vector<char>& in_barrier) {
+  long excluded = 0;
+  for (int f = 0; f < P.nf; ++f) {
+    if (in_barrier[size_t(f)]) continue;
+    double J[4];
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+    const double det = J[0] * J[3] - J[1] * J[2];
+    if (det > 0 && std::isfinite(det)) in_barrier[size_t(f)] = 1;
+    else ++excluded;
+  }
+  return excluded;
+}
+
+// Folds and slivers of the start (fold_untangle.h), then SLIM's own local untangling of
+// what is left.
+void untangleStart(Problem& P, double a, std::vector<double>& X, std::vector<double>& Y, EvenLayoutResult& R) {
+  FoldMesh fm;
+  fm.tri = P.fv;
+  fm.x_offset.resize(size_t(P.nf));
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) fm.x_offset[size_t(f)][size_t(c)] = a * P.off[size_t(f)][size_t(c)];
+  fm.grad_op = P.D;
+  fm.area = P.A;
+  fm.free_x.resize(size_t(P.nv));
+  fm.free_y.resize(size_t(P.nv));
+  for (int v = 0; v < P.nv; ++v) {
+    fm.free_x[size_t(v)] = P.colX[size_t(v)] >= 0;
+    fm.free_y[size_t(v)] = P.colY[size_t(v)] >= 0 && !P.slit_vertex[size_t(v)];
+  }
+  const UntangleResult u = untangleFolds2D(fm, X, Y);
+  R.start_folds_untangled = u.folds_before - u.folds_after;
+  R.start_slivers_untangled = u.slivers_before - u.slivers_after;
+  R.untangle_iterations = u.lbfgs_iterations;
+  if (u.folds_after > 0) untangleLayout(P, X, Y, a, 60);
+}
+
+// log lambda_T of the start per face: the start's own scale averaged over the face's
+// vertices (so neighbouring references agree), relative to its mean.
+std::vector<double> startLogScale(const Problem& P, const std::vector<double>& X, const std::vector<double>& Y,
+                                  double a) {
+  std::vector<double> log_scale(size_t(P.nf), 0.0);
+  std::vector<double> lv(size_t(P.nv), 0.0), wv(size_t(P.nv), 0.0);
+  for (int f = 0; f < P.nf; ++f) {
+    const double d = 0.5 * faceDet(P, f, X, Y, a);
+    if (!(d > 0)) continue;
+    const double l = 0.5 * std::log(d / P.A[size_t(f)]);
+    for (int c = 0; c < 3; ++c) lv[size_t(P.fv[size_t(f)][size_t(c)])] += l, wv[size_t(P.fv[size_t(f)][size_t(c)])] += 1;
+  }
+  double mean = 0, n = 0;
+  for (int v = 0; v < P.nv; ++v)
+    if (wv[size_t(v)] > 0) lv[size_t(v)] /= wv[size_t(v)], mean += lv[size_t(v)], n += 1;
+  mean = n > 0 ? mean / n : 0;
+  for (int f = 0; f < P.nf; ++f) {
+    double l = 0, k = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int v = P.fv[size_t(f)][size_t(c)];
+      if (wv[size_t(v)] > 0) l += lv[size_t(v)], k += 1;
+    }
+    log_scale[size_t(f)] = k > 0 ? l / k - mean : 0.0;
+  }
+  return log_scale;
+}
+
+// The target metric of a homotopy stage: reference triangles scaled by s_T = lambda_T^(1 - beta)
+// (header, "crushed starts"), operators Dref = D / (t s_T), weights Aref = A s_T^2, t the
+// target scale of that metric.
+struct StageMetric {
+  const Problem& P;
+  const std::vector<double>& log_scale;
+  double surface_scale;
+  double beta = 1;
+  double t = 0;
+  std::vector<std::array<double, 6>> Dref;
+  std::vector<double> Aref;
+
+  StageMetric(const Problem& p, const std::vector<double>& ls, double scale)
+      : P(p), log_scale(ls), surface_scale(scale), Dref(size_t(p.nf)), Aref(p.A) {}
+  void update(double a) {
+    double area = 0;
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = beta < 1 ? std::exp((1 - beta) * log_scale[size_t(f)]) : 1.0;
+      Aref[size_t(f)] = P.A[size_t(f)] * sc * sc;
+      area += Aref[size_t(f)];
+    }
+    t = surface_scale * std::sqrt(a / area);
+    for (int f = 0; f < P.nf; ++f) {
+      const double sc = std::sqrt(Aref[size_t(f)] / P.A[size_t(f)]);
+      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / (t * sc);
+    }
+  }
+};
+
+// Texture efficiency of the layout, (sum A)^2 / (sum A L2(T)^2 * image area): the energy is
+// minimized, but this is what the atlas is judged by, and the two need not peak together.
+double layoutEfficiency(const Problem& P, const std::vector<double>& X, const std::vector<double>& Y, double a) {
+  double l2 = 0;
+  for (int f = 0; f < P.nf; ++f) {
+    double J[4];
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+    const double det = J[0] * J[3] - J[1] * J[2];
+    if (!(det > 0)) return 0.0;
+    l2 += P.A[size_t(f)] * 0.5 * (J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]) / (det * det);
+  }
+  return P.area * P.area / (l2 * a);
+}
+
+// The homotopy's stages beta_j: as many as it takes for each to ask at most a factor
+// kStageScale of a face's size over the start's whole scale range, at most kMaxStages.
+std::vector<double> homotopyStages(bool homotopy, const std::vector<double>& log_scale) {
+  std::vector<double> stages{1.0};
+  if (!homotopy) return stages;
+  const auto [lo, hi] = std::minmax_element(log_scale.begin(), log_scale.end());
+  const double range = *hi - *lo;
+  const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
+  stages.clear();
+  for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);
+  return stages;
+}
+
+// The image aspect in closed form from the L2 stretch (only while every face is in the
+// barrier: L2 is finite); X is rescaled with it.
+void updateAspect(const Problem& P, const EvenLayoutOptions& opt, std::vector<double>& X, const std::vector<double>& Y,
+                  double& a) {
+  double Sx = 0, Sy = 0;
+  for (int f = 0; f < P.nf; ++f) {
+    double J[4];
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+    const double det = J[0] * J[3] - J[1] * J[2];
+    Sx += P.A[size_t(f)] * (J[0] * J[0] + J[1] * J[1]) / (det * det);
+    Sy += P.A[size_t(f)] * (J[2] * J[2] + J[3] * J[3]) / (det * det);
+  }
+  // at most 2x per update and an aspect within [1/16, 16]: a layout still crushed in
+  // places would otherwise swing it by the crushed faces alone
+  double alpha = std::clamp(std::sqrt(Sy / Sx), 0.5, 2.0);
+  alpha = std::clamp(a * alpha, 1.0 / 16, 16.0) / a;
+  if (opt.power_of_two) {
+    const double lo = std::exp2(std::floor(std::log2(a * alpha))), hi = 2 * lo;
+    auto g = [&](double al) { return al * Sx + Sy / al; };
+    alpha = g(lo / a) <= g(hi / a) ? lo / a : hi / a;
+  }
+  if (std::isfinite(alpha) && std::abs(alpha - 1) > 1e-3) {
+    for (double& x : X) x *= alpha;
+    a *= alpha;
+  }
+}
+
+// SLIM's local step and the assembly of the proxy's normal equations K z = b (targets:
+// rotations, the scale being in the reference operators).
+void assembleProxy(Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
+                   double a, const std::vector<char>& in_barrier, Eigen::VectorXd& b) {
+  const auto& Dref = G.Dref;
+  const auto& Aref = G.Aref;
+  double* K = P.K.valuePtr();
+  std::fill(K, K + P.K.nonZeros(), 0.0);
+  b.setZero();
+  for (int f = 0; f < P.nf; ++f) {
+    const auto& D = Dref[size_t(f)];
+    double J[4];
+    jacobian(P, D, f, X, Y, a, J);
+    const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
+    const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
+    double Mw[3];  // M = W^T W: m00, m01, m11
+    if (in_barrier[size_t(f)]) {
+      const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+      auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
+      const double w1 = w2(s.s1), w2v = w2(s.s2);
+      // left singular vectors: eigenvectors of J J^T
+      const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
+      const double phi = 0.5 * std::atan2(2 * q, p - r);
+      const double c = std::cos(phi), sn = std::sin(phi);
+      Mw[0] = w1 * c * c + w2v * sn * sn;
+      Mw[1] = (w1 - w2v) * c * sn;
+      Mw[2] = w1 * sn * sn + w2v * c * c;
+    } else {
+      Mw[0] = Mw[2] = kPullWeight2;
+      Mw[1] = 0;
+    }
+    const auto& v = P.fv[size_t(f)];
+    const auto& o = P.off[size_t(f)];
+    const double Af = Aref[size_t(f)];
+    // D^T D (3 x 3) and D^T T_b (per row b of the target).
+    double DtD[3][3], DtT[2][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) DtD[i][j] = D[size_t(i)] * D[size_t(j)] + D[size_t(3 + i)] * D[size_t(3 + j)];
+      DtT[0][i] = D[size_t(i)] * T[0] + D[size_t(3 + i)] * T[1];
+      DtT[1][i] = D[size_t(i)] * T[2] + D[size_t(3 + i)] * T[3];
+    }
+    auto m = [&](int ai, int bi) { return ai == bi ? (ai == 0 ? Mw[0] : Mw[2]) : Mw[1]; };
+    // held values and offsets of the six local unknowns (X0..X2, Y0..Y2)
+    double held[6];
+    int col[6];
+    for (int c = 0; c < 3; ++c) {
+      const int vi = v[size_t(c)];
+      col[c] = P.colX[size_t(vi)];
+      col[3 + c] = P.colY[size_t(vi)];
+      held[c] = (col[c] < 0 ? X[size_t(vi)] : 0.0) + a * o[size_t(c)];
+      held[3 + c] = col[3 + c] < 0 ? Y[size_t(vi)] : 0.0;
+    }
+    const auto& pf = P.pos[size_t(f)];
+    for (int l = 0; l < 6; ++l) {
+      const int al = l / 3, cl = l % 3;
+      double rhs = Af * (m(al, 0) * DtT[0][cl] + m(al, 1) * DtT[1][cl]);
+      for (int mm = 0; mm < 6; ++mm) {
+        const int am = mm / 3, cm = mm % 3;
+        const double k = Af * m(al, am) * DtD[cl][cm];
+        rhs -= k * held[mm];
+        const int slot = pf[size_t(l * 6 + mm)];
+        if (slot >= 0) K[slot] += k;
+      }
+      if (col[l] >= 0) b[col[l]] += rhs;
+    }
+  }
+}
+
+// Line search: below 0.8 of the first inversion, then halve until the energy decreases
+// below Eit; the accepted iterate is left in (Xt, Yt).
+bool lineSearch(const Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
+                const std::vector<double>& dX, const std::vector<double>& dY, double a,
+                const std::vector<char>& in_barrier, double Eit, std::vector<double>& Xt, std::vector<double>& Yt) {
+  const auto& Dref = G.Dref;
+  const auto& Aref = G.Aref;
+  double s = std::min(1.0, 0.8 * maxStep(P, X, Y, dX, dY, a, in_barrier));
+  double Enew = Eit;
+  bool moved = false;
+  for (int tries = 0; tries < 40 && s > 0; ++tries, s *= 0.5) {
+    for (int vi = 0; vi < P.nv; ++vi) {
+      Xt[size_t(vi)] = X[size_t(vi)] + s * dX[size_t(vi)];
+      Yt[size_t(vi)] = Y[size_t(vi)] + s * dY[size_t(vi)];
+    }
+    Enew = energy(P, Dref, Aref, Xt, Yt, a, in_barrier);
+    if (Enew < Eit) {
+      moved = true;
+      break;
+    }
+  }
+  return moved;
+}
+
+// The result: per-corner UVs (U = x / a + the corner's period offset, V = y), levels, flips.
+void writeLayout(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const Problem& P,
+                 const std::vector<double>& X, const std::vector<double>& Y, double a, EvenLayoutResult& R) {
+  R.uv.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
+  for (int f = 0; f < P.nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = P.fv[size_t(f)][size_t(c)];
+      R.uv[size_t(P.fh[size_t(f)][size_t(c)])] = Eigen::Vector2d(X[size_t(v)] / a + P.off[size_t(f)][size_t(c)], Y[size_t(v)]);
+    }
+  R.level.assign(loops.size(), 0);
+  for (size_t k = 0; k < loops.size(); ++k) R.level[k] = Y[size_t(loops[k].vertices.front().idx())];
+  for (int f = 0; f < P.nf; ++f) {
+    double J[4];
+    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
+    if (!(J[0] * J[3] - J[1] * J[2] > 0)) ++R.flipped;
+  }
+}
+
+}  // namespace
+
 EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
                             const EvenLayoutOptions& opt) {
   if (!(opt.surface_scale > 0)) throw InputError("even layout: surface scale must be positive");
@@ -343,103 +628,17 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   else if (opt.aspect > 0) a = opt.aspect;
   else if (opt.power_of_two) a = nearestPow2(a);
   const bool aspect_free = !opt.square && !(opt.aspect > 0);
-  const double sx = a / (2 * M_PI), sy = 1 / S.log_rho;
   std::vector<double> X(size_t(P.nv), 0), Y(size_t(P.nv), 0);
-  std::vector<char> seen(size_t(P.nv), 0);
-  for (int f = 0; f < P.nf; ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int v = P.fv[size_t(f)][size_t(c)];
-      if (seen[size_t(v)]) continue;
-      seen[size_t(v)] = 1;
-      X[size_t(v)] = (S.v[size_t(P.fh[size_t(f)][size_t(c)])] - 2 * M_PI * P.off[size_t(f)][size_t(c)]) * sx;
-      Y[size_t(v)] = S.u[size_t(v)] * sy;
-    }
-  for (size_t k = 0; k < loops.size(); ++k) {  // levels exactly 0, 1 and the slit's own
-    const double lv = S.role[k] == LoopRole::Outer ? 0.0 : S.role[k] == LoopRole::Inner ? 1.0 : S.level[k] * sy;
-    for (auto v : loops[k].vertices) Y[size_t(v.idx())] = lv;
-  }
-
+  conformalStart(P, S, loops, a, X, Y);
   std::vector<char> in_barrier(size_t(P.nf), 0);
-  double t = opt.surface_scale * std::sqrt(a / P.area);  // the target scale (operators() keeps it current)
-  auto updateBarrier = [&] {
-    long excluded = 0;
-    for (int f = 0; f < P.nf; ++f) {
-      if (in_barrier[size_t(f)]) continue;
-      double J[4];
-      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
-      const double det = J[0] * J[3] - J[1] * J[2];
-      if (det > 0 && std::isfinite(det)) in_barrier[size_t(f)] = 1;
-      else ++excluded;
-    }
-    return excluded;
-  };
-  R.barrier_excluded_start = updateBarrier();
-  {  // folds and slivers of the start (fold_untangle.h)
-    FoldMesh fm;
-    fm.tri = P.fv;
-    fm.x_offset.resize(size_t(P.nf));
-    for (int f = 0; f < P.nf; ++f)
-      for (int c = 0; c < 3; ++c) fm.x_offset[size_t(f)][size_t(c)] = a * P.off[size_t(f)][size_t(c)];
-    fm.grad_op = P.D;
-    fm.area = P.A;
-    fm.free_x.resize(size_t(P.nv));
-    fm.free_y.resize(size_t(P.nv));
-    for (int v = 0; v < P.nv; ++v) {
-      fm.free_x[size_t(v)] = P.colX[size_t(v)] >= 0;
-      fm.free_y[size_t(v)] = P.colY[size_t(v)] >= 0 && !P.slit_vertex[size_t(v)];
-    }
-    const UntangleResult u = untangleFolds2D(fm, X, Y);
-    R.start_folds_untangled = u.folds_before - u.folds_after;
-    R.start_slivers_untangled = u.slivers_before - u.slivers_after;
-    R.untangle_iterations = u.lbfgs_iterations;
-    if (u.folds_after > 0) untangleLayout(P, X, Y, a, 60);
-    updateBarrier();
-  }
-  // Reference triangles (header, "crushed starts"): the surface triangle scaled by
-  // s_T = lambda_T^(1 - beta); log_scale holds log lambda_T, the start's own scale averaged
-  // over the face's vertices (so neighbouring references agree), relative to its mean.
-  // Operators Dref = D / (t s_T), weights Aref = A s_T^2, t the target scale of that metric.
-  std::vector<double> log_scale(size_t(P.nf), 0.0);
-  {
-    std::vector<double> lv(size_t(P.nv), 0.0), wv(size_t(P.nv), 0.0);
-    for (int f = 0; f < P.nf; ++f) {
-      const double d = 0.5 * faceDet(P, f, X, Y, a);
-      if (!(d > 0)) continue;
-      const double l = 0.5 * std::log(d / P.A[size_t(f)]);
-      for (int c = 0; c < 3; ++c) lv[size_t(P.fv[size_t(f)][size_t(c)])] += l, wv[size_t(P.fv[size_t(f)][size_t(c)])] += 1;
-    }
-    double mean = 0, n = 0;
-    for (int v = 0; v < P.nv; ++v)
-      if (wv[size_t(v)] > 0) lv[size_t(v)] /= wv[size_t(v)], mean += lv[size_t(v)], n += 1;
-    mean = n > 0 ? mean / n : 0;
-    for (int f = 0; f < P.nf; ++f) {
-      double l = 0, k = 0;
-      for (int c = 0; c < 3; ++c) {
-        const int v = P.fv[size_t(f)][size_t(c)];
-        if (wv[size_t(v)] > 0) l += lv[size_t(v)], k += 1;
-      }
-      log_scale[size_t(f)] = k > 0 ? l / k - mean : 0.0;
-    }
-  }
-  double beta = 1;
-  std::vector<std::array<double, 6>> Dref(size_t(P.nf));
-  std::vector<double> Aref(P.A);
-  auto operators = [&] {
-    double area = 0;
-    for (int f = 0; f < P.nf; ++f) {
-      const double sc = beta < 1 ? std::exp((1 - beta) * log_scale[size_t(f)]) : 1.0;
-      Aref[size_t(f)] = P.A[size_t(f)] * sc * sc;
-      area += Aref[size_t(f)];
-    }
-    t = opt.surface_scale * std::sqrt(a / area);
-    for (int f = 0; f < P.nf; ++f) {
-      const double sc = std::sqrt(Aref[size_t(f)] / P.A[size_t(f)]);
-      for (int i = 0; i < 6; ++i) Dref[size_t(f)][size_t(i)] = P.D[size_t(f)][size_t(i)] / (t * sc);
-    }
-  };
+  R.barrier_excluded_start = updateBarrier(P, X, Y, a, in_barrier);
+  untangleStart(P, a, X, Y, R);
+  updateBarrier(P, X, Y, a, in_barrier);
+  const std::vector<double> log_scale = startLogScale(P, X, Y, a);
+  StageMetric G(P, log_scale, opt.surface_scale);
   auto energy_of_stage = [&] {
-    operators();
-    return energy(P, Dref, Aref, X, Y, a, in_barrier);
+    G.update(a);
+    return energy(P, G.Dref, G.Aref, X, Y, a, in_barrier);
   };
   R.energy_start = energy_of_stage();
 
@@ -447,192 +646,70 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   bool factored = false;
   Eigen::VectorXd b(P.n), z(P.n);
   std::vector<double> dX(size_t(P.nv)), dY(size_t(P.nv)), Xt(size_t(P.nv)), Yt(size_t(P.nv));
-  int small_steps = 0;
-  // The energy is minimized, but the efficiency 1 / L2^2 is what the atlas is judged by
-  // and the two need not peak together: the iterate with the best efficiency is kept.
-  auto efficiency = [&] {
-    double l2 = 0;
-    for (int f = 0; f < P.nf; ++f) {
-      double J[4];
-      jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
-      const double det = J[0] * J[3] - J[1] * J[2];
-      if (!(det > 0)) return 0.0;
-      l2 += P.A[size_t(f)] * 0.5 * (J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3]) / (det * det);
-    }
-    return P.area * P.area / (l2 * a);  // (sum A)^2 / (sum A L2(T)^2 * image area)
-  };
+  // The iterate with the best efficiency is kept.
   std::vector<double> bestX = X, bestY = Y;
-  double best_eff = efficiency(), best_a = a, best_E = 0;
+  double best_eff = layoutEfficiency(P, X, Y, a), best_a = a, best_E = 0;
   int best_it = 0;
   double E = R.energy_start;
   const int aspect_iterations = std::max(1, opt.max_iterations / 3);
   const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
-  // Stages: as many as it takes for each to ask at most a factor kStageScale of a face's
-  // size (from the 1st to the 99th percentile of the start's scales), at most kMaxStages.
-  std::vector<double> stages{1.0};
-  if (homotopy) {
-    const auto [lo, hi] = std::minmax_element(log_scale.begin(), log_scale.end());
-    const double range = *hi - *lo;
-    const int J = std::clamp(int(std::ceil(range / std::log(kStageScale))), 2, kMaxStages);
-    stages.clear();
-    for (int j = 1; j <= J; ++j) stages.push_back(j == J ? 1.0 : double(j) / J);
-  }
   int total_iterations = 0;
-  for (double stage_beta : stages) {
-  beta = stage_beta;
-  const bool final_stage = beta == 1.0;
-  const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
-  E = energy_of_stage();
-  small_steps = 0;
-  for (int it = 0; it < stage_iterations; ++it) {
-    // Aspect in closed form (only while every face is in the barrier: L2 is finite).
-    if (aspect_free && final_stage && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0) {
-      double Sx = 0, Sy = 0;
-      for (int f = 0; f < P.nf; ++f) {
-        double J[4];
-        jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
-        const double det = J[0] * J[3] - J[1] * J[2];
-        Sx += P.A[size_t(f)] * (J[0] * J[0] + J[1] * J[1]) / (det * det);
-        Sy += P.A[size_t(f)] * (J[2] * J[2] + J[3] * J[3]) / (det * det);
-      }
-      // at most 2x per update and an aspect within [1/16, 16]: a layout still crushed in
-      // places would otherwise swing it by the crushed faces alone
-      double alpha = std::clamp(std::sqrt(Sy / Sx), 0.5, 2.0);
-      alpha = std::clamp(a * alpha, 1.0 / 16, 16.0) / a;
-      if (opt.power_of_two) {
-        const double lo = std::exp2(std::floor(std::log2(a * alpha))), hi = 2 * lo;
-        auto g = [&](double al) { return al * Sx + Sy / al; };
-        alpha = g(lo / a) <= g(hi / a) ? lo / a : hi / a;
-      }
-      if (std::isfinite(alpha) && std::abs(alpha - 1) > 1e-3) {
-        for (double& x : X) x *= alpha;
-        a *= alpha;
-      }
-    }
-    operators();
-    const double Eit = energy(P, Dref, Aref, X, Y, a, in_barrier);
-
-    // Local step and assembly of the proxy's normal equations (targets: rotations, the
-    // scale being in the reference operators).
-    double* K = P.K.valuePtr();
-    std::fill(K, K + P.K.nonZeros(), 0.0);
-    b.setZero();
-    for (int f = 0; f < P.nf; ++f) {
-      const auto& D = Dref[size_t(f)];
-      double J[4];
-      jacobian(P, D, f, X, Y, a, J);
-      const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
-      const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
-      double Mw[3];  // M = W^T W: m00, m01, m11
-      if (in_barrier[size_t(f)]) {
-        const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
-        auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
-        const double w1 = w2(s.s1), w2v = w2(s.s2);
-        // left singular vectors: eigenvectors of J J^T
-        const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
-        const double phi = 0.5 * std::atan2(2 * q, p - r);
-        const double c = std::cos(phi), sn = std::sin(phi);
-        Mw[0] = w1 * c * c + w2v * sn * sn;
-        Mw[1] = (w1 - w2v) * c * sn;
-        Mw[2] = w1 * sn * sn + w2v * c * c;
-      } else {
-        Mw[0] = Mw[2] = kPullWeight2;
-        Mw[1] = 0;
-      }
-      const auto& v = P.fv[size_t(f)];
-      const auto& o = P.off[size_t(f)];
-      const double Af = Aref[size_t(f)];
-      // D^T D (3 x 3) and D^T T_b (per row b of the target).
-      double DtD[3][3], DtT[2][3];
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) DtD[i][j] = D[size_t(i)] * D[size_t(j)] + D[size_t(3 + i)] * D[size_t(3 + j)];
-        DtT[0][i] = D[size_t(i)] * T[0] + D[size_t(3 + i)] * T[1];
-        DtT[1][i] = D[size_t(i)] * T[2] + D[size_t(3 + i)] * T[3];
-      }
-      auto m = [&](int ai, int bi) { return ai == bi ? (ai == 0 ? Mw[0] : Mw[2]) : Mw[1]; };
-      // held values and offsets of the six local unknowns (X0..X2, Y0..Y2)
-      double held[6];
-      int col[6];
-      for (int c = 0; c < 3; ++c) {
-        const int vi = v[size_t(c)];
-        col[c] = P.colX[size_t(vi)];
-        col[3 + c] = P.colY[size_t(vi)];
-        held[c] = (col[c] < 0 ? X[size_t(vi)] : 0.0) + a * o[size_t(c)];
-        held[3 + c] = col[3 + c] < 0 ? Y[size_t(vi)] : 0.0;
-      }
-      const auto& pf = P.pos[size_t(f)];
-      for (int l = 0; l < 6; ++l) {
-        const int al = l / 3, cl = l % 3;
-        double rhs = Af * (m(al, 0) * DtT[0][cl] + m(al, 1) * DtT[1][cl]);
-        for (int mm = 0; mm < 6; ++mm) {
-          const int am = mm / 3, cm = mm % 3;
-          const double k = Af * m(al, am) * DtD[cl][cm];
-          rhs -= k * held[mm];
-          const int slot = pf[size_t(l * 6 + mm)];
-          if (slot >= 0) K[slot] += k;
-        }
-        if (col[l] >= 0) b[col[l]] += rhs;
-      }
-    }
-    // A proxy whose weights span too many orders of magnitude can lose positive
-    // definiteness in floating point: the iterate so far (flip-free) is then the result.
-    double res = 0;
-    try {
-      if (!factored) solver.factorize(P.K);
-      else solver.refactorize(P.K);
-      factored = true;
-      z = solver.solve(b, &res);
-    } catch (const InternalError&) {
-      R.stopped_by_solver = true;
-      break;
-    }
-    if (!z.allFinite() || !(res < 1e-6)) {
-      R.stopped_by_solver = true;
-      break;
-    }
-    R.solve_residual = std::max(R.solve_residual, res);
-    for (int vi = 0; vi < P.nv; ++vi) {
-      dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
-      dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
-    }
-    // Line search: below 0.8 of the first inversion, then halve until this iteration's
-    // energy decreases.
-    double s = std::min(1.0, 0.8 * maxStep(P, X, Y, dX, dY, a, in_barrier));
-    double Enew = Eit;
-    bool moved = false;
-    for (int tries = 0; tries < 40 && s > 0; ++tries, s *= 0.5) {
-      for (int vi = 0; vi < P.nv; ++vi) {
-        Xt[size_t(vi)] = X[size_t(vi)] + s * dX[size_t(vi)];
-        Yt[size_t(vi)] = Y[size_t(vi)] + s * dY[size_t(vi)];
-      }
-      Enew = energy(P, Dref, Aref, Xt, Yt, a, in_barrier);
-      if (Enew < Eit) {
-        moved = true;
+  for (double stage_beta : homotopyStages(homotopy, log_scale)) {
+    G.beta = stage_beta;
+    const bool final_stage = G.beta == 1.0;
+    const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
+    E = energy_of_stage();
+    int small_steps = 0;
+    for (int it = 0; it < stage_iterations; ++it) {
+      if (aspect_free && final_stage && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0)
+        updateAspect(P, opt, X, Y, a);
+      G.update(a);
+      const double Eit = energy(P, G.Dref, G.Aref, X, Y, a, in_barrier);
+      assembleProxy(P, G, X, Y, a, in_barrier, b);
+      // A proxy whose weights span too many orders of magnitude can lose positive
+      // definiteness in floating point: the iterate so far (flip-free) is then the result.
+      double res = 0;
+      try {
+        if (!factored) solver.factorize(P.K);
+        else solver.refactorize(P.K);
+        factored = true;
+        z = solver.solve(b, &res);
+      } catch (const InternalError&) {
+        R.stopped_by_solver = true;
         break;
       }
+      if (!z.allFinite() || !(res < 1e-6)) {
+        R.stopped_by_solver = true;
+        break;
+      }
+      R.solve_residual = std::max(R.solve_residual, res);
+      for (int vi = 0; vi < P.nv; ++vi) {
+        dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
+        dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
+      }
+      const bool moved = lineSearch(P, G, X, Y, dX, dY, a, in_barrier, Eit, Xt, Yt);
+      R.iterations = ++total_iterations;
+      if (!moved) break;
+      X.swap(Xt);
+      Y.swap(Yt);
+      if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) {
+        // faces that became positive join; the others get local untangling in the better layout
+        untangleLayout(P, X, Y, a, 30);
+        updateBarrier(P, X, Y, a, in_barrier);
+      }
+      const double Estage = energy_of_stage();
+      const double decrease = (E - Estage) / E;
+      E = Estage;
+      if (const double eff = layoutEfficiency(P, X, Y, a); eff > best_eff) {
+        best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
+        bestX = X, bestY = Y;
+      }
+      if ((!final_stage || it >= aspect_iterations) && decrease < opt.tolerance) {
+        if (++small_steps >= 2) break;
+      } else {
+        small_steps = 0;
+      }
     }
-    R.iterations = ++total_iterations;
-    if (!moved) break;
-    X.swap(Xt);
-    Y.swap(Yt);
-    if (std::count(in_barrier.begin(), in_barrier.end(), 0) > 0) {
-      // faces that became positive join; the others get local untangling in the better layout
-      untangleLayout(P, X, Y, a, 30);
-      updateBarrier();
-    }
-    const double Estage = energy_of_stage();
-    const double decrease = (E - Estage) / E;
-    E = Estage;
-    if (const double eff = efficiency(); eff > best_eff) {
-      best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
-      bestX = X, bestY = Y;
-    }
-    if ((!final_stage || it >= aspect_iterations) && decrease < opt.tolerance) {
-      if (++small_steps >= 2) break;
-    } else {
-      small_steps = 0;
-    }
-  }
   }
   if (best_it > 0) {
     X.swap(bestX), Y.swap(bestY);
@@ -641,19 +718,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   R.best_iteration = best_it;
   R.energy = E;
   R.aspect = a;
-  R.uv.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
-  for (int f = 0; f < P.nf; ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int v = P.fv[size_t(f)][size_t(c)];
-      R.uv[size_t(P.fh[size_t(f)][size_t(c)])] = Eigen::Vector2d(X[size_t(v)] / a + P.off[size_t(f)][size_t(c)], Y[size_t(v)]);
-    }
-  R.level.assign(loops.size(), 0);
-  for (size_t k = 0; k < loops.size(); ++k) R.level[k] = Y[size_t(loops[k].vertices.front().idx())];
-  for (int f = 0; f < P.nf; ++f) {
-    double J[4];
-    jacobian(P, P.D[size_t(f)], f, X, Y, a, J);
-    if (!(J[0] * J[3] - J[1] * J[2] > 0)) ++R.flipped;
-  }
+  writeLayout(M, loops, P, X, Y, a, R);
   return R;
 }
 
