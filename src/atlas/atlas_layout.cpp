@@ -91,42 +91,37 @@ LayoutKind parseLayoutKind(const std::string& name) {
 
 std::string layoutKindName(LayoutKind k) { return k == LayoutKind::Even ? "even" : "conformal"; }
 
-AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
-                        const AtlasOptions& opt) {
-  if (opt.size < 16 || opt.size > 16384)
-    throw InputError("--size " + std::to_string(opt.size) + " is out of range (16 to 16384)");
-  if (!(opt.slit_gap_px >= 0) || opt.slit_gap_px > 64) throw InputError("--slit-gap must be between 0 and 64 texels");
-  AtlasLayout L;
-  L.kind = opt.layout;
+namespace {
 
-  // The exact layout and its aspect (width / height).
-  double aspect = 2 * M_PI / -S.log_rho;
-  L.uv_exact.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
-  for (auto h : M.halfedges())
-    if (!M.is_boundary(h))
-      L.uv_exact[size_t(h.idx())] =
-          Eigen::Vector2d(S.v[size_t(h.idx())] / (2 * M_PI), S.u[size_t(M.to_vertex_handle(h).idx())] / S.log_rho);
-  if (opt.power_of_two) aspect = std::exp2(std::round(std::log2(aspect)));
-  if (opt.layout == LayoutKind::Even) {
-    EvenLayoutOptions eo = opt.even;
-    eo.square = opt.square;
-    eo.power_of_two = opt.power_of_two;
-    L.even = evenLayout(M, S, loops, eo);
-    // Kept only if it is flip-free and samples the surface better than the conformal
-    // layout (measured at the same aspect rule, without the gap); else the conformal one
-    // is written and the report says why.
-    const double conformal_eff = measureUvStretch(M, L.uv_exact, opt.square ? 1.0 : aspect, 1.0).efficiency;
-    const UvStretch even_st = measureUvStretch(M, L.even.uv, opt.square ? 1.0 : L.even.aspect, 1.0);
-    if (L.even.flipped > 0) L.fallback = "the even layout left " + std::to_string(L.even.flipped) + " flipped triangles";
-    else if (!(even_st.efficiency > conformal_eff)) L.fallback = "the even layout sampled the surface no better";
-    if (L.fallback.empty()) {
-      L.uv_exact = std::move(L.even.uv);
-      aspect = L.even.aspect;
-    } else {
-      L.kind = LayoutKind::Conformal;
-    }
-    L.even.uv.clear();
+// The steps of layoutAtlas, in order.
+
+// The even layout replaces the exact one only if it is flip-free and samples the surface
+// better than the conformal layout (measured at the same aspect rule, without the gap);
+// else the conformal one is written and the report says why.
+void chooseEvenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                      const AtlasOptions& opt, AtlasLayout& L, double& aspect) {
+  EvenLayoutOptions eo = opt.even;
+  eo.square = opt.square;
+  eo.power_of_two = opt.power_of_two;
+  L.even = evenLayout(M, S, loops, eo);
+  // Kept only if it is flip-free and samples the surface better than the conformal
+  // layout (measured at the same aspect rule, without the gap); else the conformal one
+  // is written and the report says why.
+  const double conformal_eff = measureUvStretch(M, L.uv_exact, opt.square ? 1.0 : aspect, 1.0).efficiency;
+  const UvStretch even_st = measureUvStretch(M, L.even.uv, opt.square ? 1.0 : L.even.aspect, 1.0);
+  if (L.even.flipped > 0) L.fallback = "the even layout left " + std::to_string(L.even.flipped) + " flipped triangles";
+  else if (!(even_st.efficiency > conformal_eff)) L.fallback = "the even layout sampled the surface no better";
+  if (L.fallback.empty()) {
+    L.uv_exact = std::move(L.even.uv);
+    aspect = L.even.aspect;
+  } else {
+    L.kind = LayoutKind::Conformal;
   }
+}
+
+// The image size: square, powers of two (the longer side the largest power of two <= size),
+// or the longer side = size at the layout's aspect.
+void chooseImageSize(const AtlasOptions& opt, double aspect, AtlasLayout& L) {
   if (opt.square) L.width = L.height = opt.size;
   else if (opt.power_of_two) {
     // both sides powers of two, the longer one the largest power of two <= size
@@ -136,11 +131,10 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
     L.height = aspect >= 1 ? shorter : longer;
   } else if (aspect >= 1) { L.width = opt.size; L.height = std::max(1, int(std::lround(opt.size / aspect))); }
   else { L.height = opt.size; L.width = std::max(1, int(std::lround(opt.size * aspect))); }
-  L.slit_gap_px = opt.slit_gap_px;
-  const double H = L.height;
+}
 
-  // Slits: the lens radius and gap, reduced next to other levels overlapping in U.
-  std::vector<SlitWarp> slits = slitsOf(M, S, loops, L.uv_exact);
+// Slits: the lens radius and gap, reduced next to other levels overlapping in U.
+void sizeSlitLenses(std::vector<SlitWarp>& slits, double slit_gap_px, double H) {
   for (auto& s : slits) {
     double nearest = std::min(s.level, 1.0 - s.level);  // to gamma_0 and gamma_1
     for (const auto& t : slits) {
@@ -148,11 +142,14 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
       const double du = std::abs(periodicOffset(t.center, s.center));
       if (du < s.half + t.half) nearest = std::min(nearest, std::abs(t.level - s.level));
     }
-    s.radius_px = std::min(4 * opt.slit_gap_px, 0.45 * nearest * H);
-    s.gap_px = std::min(opt.slit_gap_px, 0.5 * s.radius_px);
+    s.radius_px = std::min(4 * slit_gap_px, 0.45 * nearest * H);
+    s.gap_px = std::min(slit_gap_px, 0.5 * s.radius_px);
   }
-  // The warp, with every triangle checked: a slit whose warp folds a triangle (that the
-  // exact layout has the right way up) gets half the gap, until none folds.
+}
+
+// The warp, with every triangle checked: a slit whose warp folds a triangle (that the
+// exact layout has the right way up) gets half the gap, until none folds.
+void warpSlitsWithoutFolds(const TriMesh& M, double H, std::vector<SlitWarp>& slits, AtlasLayout& L) {
   std::vector<int> who;
   std::vector<char> was_positive(M.n_faces(), 0);
   for (auto f : M.faces()) {
@@ -182,10 +179,10 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
     for (size_t si = 0; si < slits.size(); ++si)
       if (halve[si]) slits[si].gap_px = round >= 10 ? 0.0 : 0.5 * slits[si].gap_px;
   }
-  L.slit_gap_px_min = opt.slit_gap_px;
-  for (const auto& s : slits) L.slit_gap_px_min = std::min(L.slit_gap_px_min, s.gap_px);
-  if (slits.empty()) L.slit_gap_px_min = opt.slit_gap_px;
+}
 
+// Texels per unit of surface area: min, median, max over the faces.
+void measureTexelDensity(const TriMesh& M, AtlasLayout& L) {
   std::vector<double> densities;
   densities.reserve(M.n_faces());
   for (auto f : M.faces()) {
@@ -203,6 +200,40 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
     std::sort(densities.begin(), densities.end());
     L.texel_density = {densities.front(), densities[densities.size() / 2], densities.back()};
   }
+}
+
+}  // namespace
+
+AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                        const AtlasOptions& opt) {
+  if (opt.size < 16 || opt.size > 16384)
+    throw InputError("--size " + std::to_string(opt.size) + " is out of range (16 to 16384)");
+  if (!(opt.slit_gap_px >= 0) || opt.slit_gap_px > 64) throw InputError("--slit-gap must be between 0 and 64 texels");
+  AtlasLayout L;
+  L.kind = opt.layout;
+
+  // The exact layout and its aspect (width / height).
+  double aspect = 2 * M_PI / -S.log_rho;
+  L.uv_exact.assign(M.n_halfedges(), Eigen::Vector2d::Zero());
+  for (auto h : M.halfedges())
+    if (!M.is_boundary(h))
+      L.uv_exact[size_t(h.idx())] =
+          Eigen::Vector2d(S.v[size_t(h.idx())] / (2 * M_PI), S.u[size_t(M.to_vertex_handle(h).idx())] / S.log_rho);
+  if (opt.power_of_two) aspect = std::exp2(std::round(std::log2(aspect)));
+  if (opt.layout == LayoutKind::Even) {
+    chooseEvenLayout(M, S, loops, opt, L, aspect);
+    L.even.uv.clear();
+  }
+  chooseImageSize(opt, aspect, L);
+  L.slit_gap_px = opt.slit_gap_px;
+  const double H = L.height;
+  std::vector<SlitWarp> slits = slitsOf(M, S, loops, L.uv_exact);
+  sizeSlitLenses(slits, opt.slit_gap_px, H);
+  warpSlitsWithoutFolds(M, H, slits, L);
+  L.slit_gap_px_min = opt.slit_gap_px;
+  for (const auto& s : slits) L.slit_gap_px_min = std::min(L.slit_gap_px_min, s.gap_px);
+  if (slits.empty()) L.slit_gap_px_min = opt.slit_gap_px;
+  measureTexelDensity(M, L);
   L.stretch = measureUvStretch(M, L.uv, L.width, L.height);
   return L;
 }

@@ -132,6 +132,78 @@ double faceDet(const Problem& P, int f, const std::vector<double>& X, const std:
   return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
 }
 
+// One guarded move of free vertex v (untangleLayout): toward the uniform average of its
+// neighbours when that helps, else ascent on the smallest signed area of its faces.
+void moveVertexToUntangle(const Problem& P, int v, std::vector<double>& X, std::vector<double>& Y, double a) {
+  double cx = 0, cy = 0, w = 0;
+  long nbad = 0;
+  double mindet = std::numeric_limits<double>::infinity();
+  for (auto [f, c] : P.vf[size_t(v)]) {
+    const double d = faceDet(P, f, X, Y, a);
+    nbad += d > 0 ? 0 : 1;
+    mindet = std::min(mindet, d);
+    const double oc = P.off[size_t(f)][size_t(c)];
+    for (int k = 0; k < 3; ++k) {
+      if (k == c) continue;
+      const int u = P.fv[size_t(f)][size_t(k)];
+      cx += X[size_t(u)] + a * (P.off[size_t(f)][size_t(k)] - oc);
+      cy += Y[size_t(u)];
+      w += 1;
+    }
+  }
+  if (w == 0) return;
+  const double x0 = X[size_t(v)], y0 = Y[size_t(v)];
+  for (double step : {1.0, 0.5, 0.25}) {
+    X[size_t(v)] = x0 + step * (cx / w - x0);
+    Y[size_t(v)] = y0 + step * (cy / w - y0);
+    long nb = 0;
+    double md = std::numeric_limits<double>::infinity();
+    for (auto [f, c] : P.vf[size_t(v)]) {
+      const double d = faceDet(P, f, X, Y, a);
+      nb += d > 0 ? 0 : 1;
+      md = std::min(md, d);
+    }
+    if (nb < nbad || (nb == nbad && nb > 0 && md > mindet)) return;
+  }
+  X[size_t(v)] = x0, Y[size_t(v)] = y0;
+  if (nbad > 0) {
+    // Else raise the smallest signed area of its faces directly: each is linear in the
+    // vertex's position (gradient perpendicular to the opposite edge), so a few
+    // ascent steps on the minimum find the link's kernel when it is not empty.
+    auto minDet = [&](int* arg) {
+      double md = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < P.vf[size_t(v)].size(); ++i) {
+        const double d = faceDet(P, P.vf[size_t(v)][i].first, X, Y, a);
+        if (d < md) md = d, *arg = int(i);
+      }
+      return md;
+    };
+    int arg = 0;
+    double md = minDet(&arg);
+    double h = std::sqrt(std::abs(cx / w - x0) * std::abs(cx / w - x0) + std::abs(cy / w - y0) * std::abs(cy / w - y0)) + 1e-12;
+    for (int step = 0; step < 40 && md <= 0 && h > 1e-14; ++step) {
+      const auto [f, c] = P.vf[size_t(v)][size_t(arg)];
+      const int i1 = P.fv[size_t(f)][size_t((c + 1) % 3)], i2 = P.fv[size_t(f)][size_t((c + 2) % 3)];
+      const double oc = P.off[size_t(f)][size_t(c)];
+      const double bx = X[size_t(i1)] + a * (P.off[size_t(f)][size_t((c + 1) % 3)] - oc), by = Y[size_t(i1)];
+      const double qx = X[size_t(i2)] + a * (P.off[size_t(f)][size_t((c + 2) % 3)] - oc), qy = Y[size_t(i2)];
+      double gx = by - qy, gy = qx - bx;
+      const double gn = std::hypot(gx, gy);
+      if (!(gn > 0)) break;
+      gx /= gn, gy /= gn;
+      const double px = X[size_t(v)], py = Y[size_t(v)];
+      X[size_t(v)] = px + h * gx, Y[size_t(v)] = py + h * gy;
+      int arg2 = 0;
+      const double md2 = minDet(&arg2);
+      if (md2 > md) md = md2, arg = arg2, h *= 1.5;
+      else X[size_t(v)] = px, Y[size_t(v)] = py, h *= 0.5;
+    }
+    long nb = 0;
+    for (auto [f, c] : P.vf[size_t(v)]) nb += faceDet(P, f, X, Y, a) > 0 ? 0 : 1;
+    if (nb > nbad) X[size_t(v)] = x0, Y[size_t(v)] = y0;
+  }
+}
+
 // Fallback after fold_untangle.h (which removed every start fold on the corpus) and, during
 // the iterations, for faces still outside the barrier: guarded one-vertex moves in the
 // current layout, as untangleFolds does in the domain: a free interior vertex of a
@@ -165,74 +237,7 @@ long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double
     }
     for (int v = 0; v < P.nv; ++v) {
       if (!active[size_t(v)] || P.colX[size_t(v)] < 0 || P.colY[size_t(v)] < 0 || P.slit_vertex[size_t(v)]) continue;
-      double cx = 0, cy = 0, w = 0;
-      long nbad = 0;
-      double mindet = std::numeric_limits<double>::infinity();
-      for (auto [f, c] : P.vf[size_t(v)]) {
-        const double d = faceDet(P, f, X, Y, a);
-        nbad += d > 0 ? 0 : 1;
-        mindet = std::min(mindet, d);
-        const double oc = P.off[size_t(f)][size_t(c)];
-        for (int k = 0; k < 3; ++k) {
-          if (k == c) continue;
-          const int u = P.fv[size_t(f)][size_t(k)];
-          cx += X[size_t(u)] + a * (P.off[size_t(f)][size_t(k)] - oc);
-          cy += Y[size_t(u)];
-          w += 1;
-        }
-      }
-      if (w == 0) continue;
-      const double x0 = X[size_t(v)], y0 = Y[size_t(v)];
-      for (double step : {1.0, 0.5, 0.25}) {
-        X[size_t(v)] = x0 + step * (cx / w - x0);
-        Y[size_t(v)] = y0 + step * (cy / w - y0);
-        long nb = 0;
-        double md = std::numeric_limits<double>::infinity();
-        for (auto [f, c] : P.vf[size_t(v)]) {
-          const double d = faceDet(P, f, X, Y, a);
-          nb += d > 0 ? 0 : 1;
-          md = std::min(md, d);
-        }
-        if (nb < nbad || (nb == nbad && nb > 0 && md > mindet)) goto kept;
-      }
-      X[size_t(v)] = x0, Y[size_t(v)] = y0;
-      if (nbad > 0) {
-        // Else raise the smallest signed area of its faces directly: each is linear in the
-        // vertex's position (gradient perpendicular to the opposite edge), so a few
-        // ascent steps on the minimum find the link's kernel when it is not empty.
-        auto minDet = [&](int* arg) {
-          double md = std::numeric_limits<double>::infinity();
-          for (size_t i = 0; i < P.vf[size_t(v)].size(); ++i) {
-            const double d = faceDet(P, P.vf[size_t(v)][i].first, X, Y, a);
-            if (d < md) md = d, *arg = int(i);
-          }
-          return md;
-        };
-        int arg = 0;
-        double md = minDet(&arg);
-        double h = std::sqrt(std::abs(cx / w - x0) * std::abs(cx / w - x0) + std::abs(cy / w - y0) * std::abs(cy / w - y0)) + 1e-12;
-        for (int step = 0; step < 40 && md <= 0 && h > 1e-14; ++step) {
-          const auto [f, c] = P.vf[size_t(v)][size_t(arg)];
-          const int i1 = P.fv[size_t(f)][size_t((c + 1) % 3)], i2 = P.fv[size_t(f)][size_t((c + 2) % 3)];
-          const double oc = P.off[size_t(f)][size_t(c)];
-          const double bx = X[size_t(i1)] + a * (P.off[size_t(f)][size_t((c + 1) % 3)] - oc), by = Y[size_t(i1)];
-          const double qx = X[size_t(i2)] + a * (P.off[size_t(f)][size_t((c + 2) % 3)] - oc), qy = Y[size_t(i2)];
-          double gx = by - qy, gy = qx - bx;
-          const double gn = std::hypot(gx, gy);
-          if (!(gn > 0)) break;
-          gx /= gn, gy /= gn;
-          const double px = X[size_t(v)], py = Y[size_t(v)];
-          X[size_t(v)] = px + h * gx, Y[size_t(v)] = py + h * gy;
-          int arg2 = 0;
-          const double md2 = minDet(&arg2);
-          if (md2 > md) md = md2, arg = arg2, h *= 1.5;
-          else X[size_t(v)] = px, Y[size_t(v)] = py, h *= 0.5;
-        }
-        long nb = 0;
-        for (auto [f, c] : P.vf[size_t(v)]) nb += faceDet(P, f, X, Y, a) > 0 ? 0 : 1;
-        if (nb > nbad) X[size_t(v)] = x0, Y[size_t(v)] = y0;
-      }
-    kept:;
+      moveVertexToUntangle(P, v, X, Y, a);
     }
     left = 0;
     for (int f = 0; f < P.nf; ++f) left += bad(f) ? 1 : 0;
