@@ -315,16 +315,67 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   return S;
 }
 
+namespace {
+
+// The signed area of face f in the (u, v) domain, read per corner (the cut's jump included).
+double domainDet(const TriMesh& M, const SlitMap& S, FaceHandle f) {
+  Eigen::Vector2d q[3];
+  int k = 0;
+  for (auto h : M.fh_range(f)) q[k++] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
+  return (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
+}
+
+// One guarded move of vertex p toward the average of its neighbours (untangleFolds);
+// returns whether it moved.
+bool moveTowardNeighbours(const TriMesh& M, const std::vector<char>& fixed, VertexHandle p, SlitMap& S) {
+  auto det = [&](FaceHandle f) { return domainDet(M, S, f); };
+  // Neighbour offsets relative to p, read face by face so the cut's 2 pi jump cancels.
+  double du = 0, dv = 0;
+  int n = 0;
+  for (auto h : M.voh_range(p)) {
+    if (M.is_boundary(h)) continue;
+    const auto hp = M.prev_halfedge_handle(h);  // corner of p in face(h)
+    du += S.u[size_t(M.to_vertex_handle(h).idx())] - S.u[size_t(p.idx())];
+    dv += S.v[size_t(h.idx())] - S.v[size_t(hp.idx())];
+    ++n;
+  }
+  if (n == 0) return false;
+  du = fixed[size_t(p.idx())] ? 0.0 : du / n;  // boundary vertices slide along their level
+  dv /= n;
+  // Accept the step (or a half, quarter) only if the star does not get worse: the
+  // number of flipped faces around p never grows, so folds never spread.
+  auto star_flips = [&]() {
+    int c = 0;
+    for (auto f : M.vf_range(p)) c += det(f) < 0 ? 1 : 0;
+    return c;
+  };
+  const int before = star_flips();
+  double applied = 0;
+  for (double t : {1.0, 0.5, 0.25}) {
+    const double step = t - applied;
+    S.u[size_t(p.idx())] += step * du;
+    for (auto h : M.vih_range(p))
+      if (!M.is_boundary(h)) S.v[size_t(h.idx())] += step * dv;
+    applied = t;
+    if (star_flips() <= before) break;
+    if (t == 0.25) applied = -1;  // mark: revert
+  }
+  if (applied < 0) {
+    S.u[size_t(p.idx())] -= 0.25 * du;
+    for (auto h : M.vih_range(p))
+      if (!M.is_boundary(h)) S.v[size_t(h.idx())] -= 0.25 * dv;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 long untangleFolds(const TriMesh& M, const std::vector<BoundaryLoop>& loops, SlitMap& S, int max_iterations) {
   std::vector<char> fixed(M.n_vertices(), 0), moved(M.n_vertices(), 0), active(M.n_vertices(), 0);
   for (const auto& L : loops)
     for (auto v : L.vertices) fixed[size_t(v.idx())] = 1;
-  auto det = [&](FaceHandle f) {
-    Eigen::Vector2d q[3];
-    int k = 0;
-    for (auto h : M.fh_range(f)) q[k++] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
-    return (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
-  };
+  auto det = [&](FaceHandle f) { return domainDet(M, S, f); };
   std::vector<VertexHandle> set;
   std::vector<FaceHandle> flipped;
   for (auto f : M.faces())
@@ -353,44 +404,7 @@ long untangleFolds(const TriMesh& M, const std::vector<BoundaryLoop>& loops, Sli
     }
     for (int sweep = 0; sweep < 5; ++sweep)
       for (auto p : set) {
-        // Neighbour offsets relative to p, read face by face so the cut's 2 pi jump cancels.
-        double du = 0, dv = 0;
-        int n = 0;
-        for (auto h : M.voh_range(p)) {
-          if (M.is_boundary(h)) continue;
-          const auto hp = M.prev_halfedge_handle(h);  // corner of p in face(h)
-          du += S.u[size_t(M.to_vertex_handle(h).idx())] - S.u[size_t(p.idx())];
-          dv += S.v[size_t(h.idx())] - S.v[size_t(hp.idx())];
-          ++n;
-        }
-        if (n == 0) continue;
-        du = fixed[size_t(p.idx())] ? 0.0 : du / n;  // boundary vertices slide along their level
-        dv /= n;
-        // Accept the step (or a half, quarter) only if the star does not get worse: the
-        // number of flipped faces around p never grows, so folds never spread.
-        auto star_flips = [&]() {
-          int c = 0;
-          for (auto f : M.vf_range(p)) c += det(f) < 0 ? 1 : 0;
-          return c;
-        };
-        const int before = star_flips();
-        double applied = 0;
-        for (double t : {1.0, 0.5, 0.25}) {
-          const double step = t - applied;
-          S.u[size_t(p.idx())] += step * du;
-          for (auto h : M.vih_range(p))
-            if (!M.is_boundary(h)) S.v[size_t(h.idx())] += step * dv;
-          applied = t;
-          if (star_flips() <= before) break;
-          if (t == 0.25) applied = -1;  // mark: revert
-        }
-        if (applied < 0) {
-          S.u[size_t(p.idx())] -= 0.25 * du;
-          for (auto h : M.vih_range(p))
-            if (!M.is_boundary(h)) S.v[size_t(h.idx())] -= 0.25 * dv;
-          continue;
-        }
-        moved[size_t(p.idx())] = 1;
+        if (moveTowardNeighbours(M, fixed, p, S)) moved[size_t(p.idx())] = 1;
       }
   }
   // Slit extents may have moved with their vertices.
