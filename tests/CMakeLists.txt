@@ -39,6 +39,9 @@ target_link_libraries(test_fuzz_regressions PRIVATE slitmap_image)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME Layers.NoUpwardInclude COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_layers.py ${CMAKE_SOURCE_DIR})
+  # The stages whose long functions were split along their steps stay split (~80 lines).
+  add_test(NAME Layers.ShortFunctionsInSplitStages COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/function_lengths.py
+           --max 85 src/repair src/map src/atlas WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
 
 # samples/ is reproducible: regenerating it gives the committed bytes.

@@ -245,10 +245,10 @@ long untangleLayout(const Problem& P, std::vector<double>& X, std::vector<double
   return left;
 }
 
-void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops) {
+// setup, 1: per face its vertices, corners, period offsets, surface area and gradient
+// operator in a local orthonormal frame.
+void setupFaces(Problem& P, const SlitMap& S) {
   const TriMesh& M = P.M;
-  P.nv = int(M.n_vertices());
-  P.nf = int(M.n_faces());
   P.fv.resize(size_t(P.nf));
   P.fh.resize(size_t(P.nf));
   P.off.resize(size_t(P.nf));
@@ -275,8 +275,11 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
     // grad f = ((f1 - f0) / l1, (f2 - f0 - q2x (f1 - f0) / l1) / q2y)
     P.D[fi] = {-1 / l1, 1 / l1, 0, (q2x / l1 - 1) / q2y, -q2x / (l1 * q2y), 1 / q2y};
   }
-  // Unknowns: U of every vertex but one of gamma_0 (the period's translation); V of every
-  // interior vertex and one V per slit; gamma_0 and gamma_1 are held at V = 0 and 1.
+}
+
+// setup, 2: the unknowns: U of every vertex but one of gamma_0 (the period's translation);
+// V of every interior vertex and one V per slit; gamma_0 and gamma_1 are held at V = 0 and 1.
+void setupUnknowns(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops) {
   P.colX.assign(size_t(P.nv), 0);
   P.colY.assign(size_t(P.nv), 0);
   P.slit_vertex.assign(size_t(P.nv), 0);
@@ -301,7 +304,12 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
   P.vf.assign(size_t(P.nv), {});
   for (int f = 0; f < P.nf; ++f)
     for (int c = 0; c < 3; ++c) P.vf[size_t(P.fv[size_t(f)][size_t(c)])].emplace_back(f, c);
-  // The sparsity pattern (lower triangle) and, per face, where each local pair lands.
+}
+
+// setup, 3: the sparsity pattern of K (lower triangle) and, per face, where each local pair
+// of unknowns lands in K's values.
+void setupPattern(Problem& P) {
+  const int n = P.n;
   auto colOf = [&](int f, int l) {
     const int v = P.fv[size_t(f)][size_t(l % 3)];
     return l < 3 ? P.colX[size_t(v)] : P.colY[size_t(v)];
@@ -332,11 +340,27 @@ void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops)
       }
 }
 
+void setup(Problem& P, const SlitMap& S, const std::vector<BoundaryLoop>& loops) {
+  P.nv = int(P.M.n_vertices());
+  P.nf = int(P.M.n_faces());
+  setupFaces(P, S);
+  setupUnknowns(P, S, loops);
+  setupPattern(P);
+}
+
 }  // namespace
 
 namespace {
 
 // The steps of evenLayout, in order.
+
+// The start's aspect: a = 2 pi / -log rho, the conformal rectangle's (or as fixed).
+double startAspect(const EvenLayoutOptions& opt, double log_rho) {
+  if (opt.square) return 1;
+  if (opt.aspect > 0) return opt.aspect;
+  const double a = 2 * M_PI / -log_rho;
+  return opt.power_of_two ? std::exp2(std::round(std::log2(a))) : a;
+}
 
 // The start: the conformal map in texel-isotropic units (x = v a / 2 pi, y = u / log rho),
 // with the levels exactly 0, 1 and each slit's own.
@@ -575,6 +599,31 @@ void assembleProxy(Problem& P, const StageMetric& G, const std::vector<double>& 
   }
 }
 
+// SLIM's global step: K z = b with the symbolic analysis of the first iteration reused;
+// (dX, dY) = z - (X, Y) on the free unknowns. A proxy whose weights span too many orders of
+// magnitude can lose positive definiteness in floating point: false then, and the iterate
+// so far (flip-free) is the result.
+bool solveProxy(const Problem& P, SpdSolver& solver, bool& factored, const Eigen::VectorXd& b, Eigen::VectorXd& z,
+                const std::vector<double>& X, const std::vector<double>& Y, std::vector<double>& dX,
+                std::vector<double>& dY, EvenLayoutResult& R) {
+  double res = 0;
+  try {
+    if (!factored) solver.factorize(P.K);
+    else solver.refactorize(P.K);
+    factored = true;
+    z = solver.solve(b, &res);
+  } catch (const InternalError&) {
+    return false;
+  }
+  if (!z.allFinite() || !(res < 1e-6)) return false;
+  R.solve_residual = std::max(R.solve_residual, res);
+  for (int vi = 0; vi < P.nv; ++vi) {
+    dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
+    dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
+  }
+  return true;
+}
+
 // Line search: below 0.8 of the first inversion, then halve until the energy decreases
 // below Eit; the accepted iterate is left in (Xt, Yt).
 bool lineSearch(const Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
@@ -626,12 +675,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   Problem P(M);
   setup(P, S, loops);
 
-  // Start: the conformal map in texel-isotropic units, aspect a = 2 pi / -log rho (or as fixed).
-  double a = 2 * M_PI / -S.log_rho;
-  auto nearestPow2 = [](double x) { return std::exp2(std::round(std::log2(x))); };
-  if (opt.square) a = 1;
-  else if (opt.aspect > 0) a = opt.aspect;
-  else if (opt.power_of_two) a = nearestPow2(a);
+  double a = startAspect(opt, S.log_rho);
   const bool aspect_free = !opt.square && !(opt.aspect > 0);
   std::vector<double> X(size_t(P.nv), 0), Y(size_t(P.nv), 0);
   conformalStart(P, S, loops, a, X, Y);
@@ -671,26 +715,9 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       G.update(a);
       const double Eit = energy(P, G.Dref, G.Aref, X, Y, a, in_barrier);
       assembleProxy(P, G, X, Y, a, in_barrier, b);
-      // A proxy whose weights span too many orders of magnitude can lose positive
-      // definiteness in floating point: the iterate so far (flip-free) is then the result.
-      double res = 0;
-      try {
-        if (!factored) solver.factorize(P.K);
-        else solver.refactorize(P.K);
-        factored = true;
-        z = solver.solve(b, &res);
-      } catch (const InternalError&) {
+      if (!solveProxy(P, solver, factored, b, z, X, Y, dX, dY, R)) {
         R.stopped_by_solver = true;
         break;
-      }
-      if (!z.allFinite() || !(res < 1e-6)) {
-        R.stopped_by_solver = true;
-        break;
-      }
-      R.solve_residual = std::max(R.solve_residual, res);
-      for (int vi = 0; vi < P.nv; ++vi) {
-        dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
-        dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
       }
       const bool moved = lineSearch(P, G, X, Y, dX, dY, a, in_barrier, Eit, Xt, Yt);
       R.iterations = ++total_iterations;
@@ -716,10 +743,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       }
     }
   }
-  if (best_it > 0) {
-    X.swap(bestX), Y.swap(bestY);
-    a = best_a, E = best_E;
-  }
+  if (best_it > 0) X.swap(bestX), Y.swap(bestY), a = best_a, E = best_E;
   R.best_iteration = best_it;
   R.energy = E;
   R.aspect = a;
