@@ -9,6 +9,8 @@
 # env: FUZZ_RUNS=N  also stop a target after N executions (the long run of docs/reliability.md: 1000000)
 #      FUZZ_JOBS=J  parallel processes for the cmake build (default 2)
 #      FUZZ_WORK=DIR  seeds, corpora, logs and findings (default build-fuzz/fuzz)
+#      FUZZ_SEED=S  libFuzzer's random seed (default 1: CI's short run explores the same inputs
+#                   every time; vary it for long runs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-30}
@@ -41,7 +43,7 @@ for t in "${targets[@]}"; do
   corpus="$work/corpus/$t"
   findings="$work/findings/$t"
   mkdir -p "$corpus" "$findings"
-  args=(-max_total_time="$secs" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1
+  args=(-max_total_time="$secs" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -seed="${FUZZ_SEED:-1}"
         -artifact_prefix="$findings/")
   [ -z "${FUZZ_RUNS:-}" ] || args+=(-runs="$FUZZ_RUNS")
   log="$work/$t.log"
