@@ -30,7 +30,7 @@ std::vector<std::string> parseBakeList(const std::string& list) {
   return out;
 }
 
-MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const Image* tex) : M_(M), texture_(tex) {
+MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const Image* tex) : texture_(tex) {
   const bool uv = M.has_halfedge_texcoords2D() && tex && !tex->empty();
   const bool vc = M.has_vertex_colors();
   color_source_ = uv ? "texture" : vc ? "vertex_colors" : "constant";

@@ -68,7 +68,6 @@ class MeshEvaluator : public SurfaceEvaluator {
   const std::vector<Eigen::Vector3f>& vertexNormals() const { return normal_; }
 
  private:
-  const TriMesh& M_;
   const Image* texture_;
   std::string color_source_;
   bool use_texture_ = false;
