@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "slitmap/util/error.h"
+#include "slitmap/util/memory_budget.h"
 
 namespace slitmap::cli {
 
@@ -89,6 +90,20 @@ Eigen::Vector3d parsePoint(const std::string& flag, const std::string& s) {
   if (!(ss >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || !ss.eof() || !std::isfinite(x + y + z))
     throw InputError(flag + " expects X,Y,Z, got '" + s + "'");
   return {x, y, z};
+}
+
+void applyMemoryBudget(const Args& a) {
+  if (!a.has("--max-memory")) return;
+  const double mb = a.getDouble("--max-memory", 0.0);
+  if (!(mb >= 1)) throw InputError("--max-memory must be >= 1 (MB)");
+  setMemoryBudgetMiB(mb);
+}
+
+long maxFacesFlag(const Args& a) {
+  if (!a.has("--max-faces")) return 0;
+  const long n = a.getInt("--max-faces", 0);
+  if (n < 1) throw InputError("--max-faces must be >= 1");
+  return n;
 }
 
 }  // namespace slitmap::cli

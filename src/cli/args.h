@@ -33,4 +33,10 @@ class Args {
 // Parses "X,Y,Z" (the --puncture flag); throws InputError naming the flag.
 Eigen::Vector3d parsePoint(const std::string& flag, const std::string& text);
 
+// The limits every command that reads a mesh takes (shared by the executable and the image
+// module): --max-memory MB sets the process-wide budget (memory_budget.h); --max-faces N
+// returns N, or 0 when absent. Values below 1 are InputErrors.
+void applyMemoryBudget(const Args& a);
+long maxFacesFlag(const Args& a);
+
 }  // namespace slitmap::cli

@@ -9,7 +9,6 @@
 #include "slitmap/util/error.h"
 #include "slitmap/io/generate.h"
 #include "slitmap/map/mapped_mesh_io.h"
-#include "slitmap/util/memory_budget.h"
 #include "slitmap/io/mesh_io.h"
 #include "slitmap/jobs/pipeline.h"
 #include "slitmap/quad/quad_io.h"
@@ -37,23 +36,9 @@ const char* kCommonHelp =
 const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json", "--max-faces",
                                              "--max-memory"};
 
-// --max-memory MB: the process-wide memory budget (memory_budget.h).
-void readMemoryBudget(const Args& a) {
-  if (!a.has("--max-memory")) return;
-  const double mb = a.getDouble("--max-memory", 0.0);
-  if (!(mb >= 1)) throw InputError("--max-memory must be >= 1 (MB)");
-  setMemoryBudgetMiB(mb);
-}
-
-long maxFaces(const Args& a) {
-  if (!a.has("--max-faces")) return 0;
-  const long n = a.getInt("--max-faces", 0);
-  if (n < 1) throw InputError("--max-faces must be >= 1");
-  return n;
-}
 
 void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
-  readMemoryBudget(a);
+  applyMemoryBudget(a);
   clean.weld_eps = a.getDouble("--weld", 0.0);
   if (clean.weld_eps < 0) throw InputError("--weld must be >= 0");
   clean.component = a.getInt("--component", -1);
@@ -90,7 +75,7 @@ MapRequest mapRequest(const Args& a, const std::string& input) {
   req.map.inner = a.getInt("--inner", 1);
   req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.read.allow_external_files = a.has("--allow-external-files");
-  req.read.max_faces = maxFaces(a);
+  req.read.max_faces = maxFacesFlag(a);
   return req;
 }
 
@@ -123,7 +108,7 @@ int cmdInfo(const std::vector<std::string>& argv) {
   PreparedSurface s;
   ReadOptions read;
   read.allow_external_files = a.has("--allow-external-files");
-  read.max_faces = maxFaces(a);
+  read.max_faces = maxFacesFlag(a);
   prepareSurface(input, clean, topo, progress, s, read);
   std::fputs(infoSummary(s).c_str(), stdout);
   if (a.has("--json")) {

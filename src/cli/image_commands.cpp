@@ -22,7 +22,6 @@
 #include "slitmap/util/atomic_file.h"
 #include "slitmap/util/error.h"
 #include "slitmap/image/image_io.h"
-#include "slitmap/util/memory_budget.h"
 #include "slitmap/jobs/report.h"
 
 using namespace slitmap;
@@ -49,15 +48,8 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.map.inner = a.getInt("--inner", 1);
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.map.read.allow_external_files = a.has("--allow-external-files");
-  if (a.has("--max-memory")) {
-    const double mb = a.getDouble("--max-memory", 0.0);
-    if (!(mb >= 1)) throw InputError("--max-memory must be >= 1 (MB)");
-    setMemoryBudgetMiB(mb);
-  }
-  if (a.has("--max-faces")) {
-    req.map.read.max_faces = a.getInt("--max-faces", 0);
-    if (req.map.read.max_faces < 1) throw InputError("--max-faces must be >= 1");
-  }
+  applyMemoryBudget(a);
+  req.map.read.max_faces = maxFacesFlag(a);
   for (const auto& p : a.all("--puncture")) req.map.topology.punctures.push_back(parsePoint("--puncture", p));
   req.layout.size = a.getInt("--size", 2048);
   req.layout.square = a.has("--aspect");
