@@ -108,7 +108,7 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_map PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
-slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/fold_untangle.cpp
+slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/fold_untangle.cpp
   src/atlas/atlas_layout.cpp src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 
@@ -157,6 +157,10 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_link_libraries(slitmap_bench PRIVATE ${CHOLMOD_LIBRARY})
   target_compile_definitions(slitmap_bench PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
+
+add_executable(slitmap_bench_layout tools/bench_layout.cpp src/cli/single_thread_env.cpp)
+target_link_libraries(slitmap_bench_layout PRIVATE slitmap_image)
+target_compile_options(slitmap_bench_layout PRIVATE ${SLITMAP_WARNINGS})
 
 add_executable(slitmap_bench_atlas tools/bench_atlas.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench_atlas PRIVATE slitmap_image)

@@ -61,16 +61,9 @@ AtlasRequest request(const std::string& mesh, const std::string& out, LayoutKind
   return req;
 }
 
-}  // namespace
-
-TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
-  auto m = mapMesh(makePlanarThreeHoles(0.04));
-  AtlasOptions o;
-  o.size = 512;
-  o.slit_gap_px = 0;
-  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
-  ASSERT_EQ(L.kind, LayoutKind::Even) << L.fallback;
-  EXPECT_EQ(L.stretch.flipped, 0);
+// gamma_0 at V = 0, gamma_1 at V = 1, each slit one level of its own strictly between, exactly.
+template <class Mapped>
+void expectExactLevels(const Mapped& m, const AtlasLayout& L) {
   for (size_t k = 0; k < m.topo.loops.size(); ++k) {
     double lo = 1e300, hi = -1e300;
     for (auto v : m.topo.loops[k].vertices)
@@ -91,6 +84,19 @@ TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
       EXPECT_LT(lo, 1.0);
     }
   }
+}
+
+}  // namespace
+
+TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
+  auto m = mapMesh(makePlanarThreeHoles(0.04));
+  AtlasOptions o;
+  o.size = 512;
+  o.slit_gap_px = 0;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  ASSERT_EQ(L.kind, LayoutKind::Even) << L.fallback;
+  EXPECT_EQ(L.stretch.flipped, 0);
+  expectExactLevels(m, L);
   // U periodic with period 1: around gamma_0 the U increments add up to exactly one period.
   const auto& outer = m.topo.loops[size_t(m.map.outer)].vertices;
   double turn = 0;
@@ -114,6 +120,34 @@ TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
   EXPECT_GT(L.stretch.efficiency, C.stretch.efficiency + 0.02);
   EXPECT_GT(L.stretch.efficiency, 0.7);
   EXPECT_LT(L.even.solve_residual, 1e-10);
+}
+
+TEST(EvenLayout, CoarseToFineKeepsLevelsAndEfficiency) {
+  // The coarse-to-fine path (layout_coarsen.h) against the solve on the mesh itself: the same
+  // structure exactly, no flip, nearly the same efficiency, deterministic.
+  auto m = mapMesh(makePlanarThreeHoles(0.012));
+  AtlasOptions o;
+  o.size = 512;
+  o.slit_gap_px = 0;
+  o.even.coarse_faces = 0;
+  const AtlasLayout fine = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  const long target = long(m.mesh.n_faces()) / 6;
+  ASSERT_GE(target, 500);
+  o.even.coarse_faces = target;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  ASSERT_EQ(fine.kind, LayoutKind::Even) << fine.fallback;
+  ASSERT_EQ(L.kind, LayoutKind::Even) << L.fallback;
+  EXPECT_EQ(fine.even.coarse_faces, 0);
+  EXPECT_LE(L.even.coarse_faces, target);
+  EXPECT_GE(L.even.coarse_faces, target - 2);
+  EXPECT_EQ(L.stretch.flipped, 0);
+  expectExactLevels(m, L);
+  std::printf("planar three holes, %zu faces: efficiency fine %.4f, coarse-to-fine (%ld faces) %.4f, coarse level %.4f, %ld relaxed\n",
+              m.mesh.n_faces(), fine.stretch.efficiency, L.even.coarse_faces, L.stretch.efficiency,
+              L.even.coarse_efficiency, L.even.relaxed_vertices);
+  EXPECT_GT(L.stretch.efficiency, 0.97 * fine.stretch.efficiency);
+  const AtlasLayout again = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  EXPECT_EQ(again.uv, L.uv);
 }
 
 TEST(EvenLayout, ClosedSurfaceEfficiencyFromTheWrittenAtlas) {

@@ -7,7 +7,9 @@
 
 #include "slitmap/util/error.h"
 #include "slitmap/atlas/fold_untangle.h"
+#include "slitmap/atlas/layout_coarsen.h"
 #include "slitmap/map/sparse_solver.h"
+#include "slitmap/atlas/uv_stretch.h"
 
 namespace slitmap {
 
@@ -666,12 +668,156 @@ void writeLayout(const TriMesh& M, const std::vector<BoundaryLoop>& loops, const
   }
 }
 
+// Symmetric Dirichlet of one barrier face in the stage metric G (infinite if not positive).
+double faceEnergy(const Problem& P, const StageMetric& G, int f, const std::vector<double>& X,
+                  const std::vector<double>& Y, double a) {
+  double J[4];
+  jacobian(P, G.Dref[size_t(f)], f, X, Y, a, J);
+  const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+  if (!(s.s2 > 0)) return std::numeric_limits<double>::infinity();
+  return G.Aref[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
+}
+
+// One vertex's step of local relaxation: SLIM's proxy restricted to the vertex (its free
+// coordinates; a 2 x 2 solve), then halving until its ring's energy decreases and no face of
+// the ring flips. The smoother after prolongation: the coarse level's error is local
+// (faces that straddle coarse triangles of very different Jacobians, next to slit ends).
+void relaxVertex(const Problem& P, const StageMetric& G, int v, std::vector<double>& X, std::vector<double>& Y,
+                 double a) {
+  const bool fx = P.colX[size_t(v)] >= 0, fy = P.colY[size_t(v)] >= 0 && !P.slit_vertex[size_t(v)];
+  if (!fx && !fy) return;
+  double H[3] = {0, 0, 0}, g[2] = {0, 0}, E0 = 0;
+  for (const auto& [f, c] : P.vf[size_t(v)]) {
+    const auto& D = G.Dref[size_t(f)];
+    double J[4];
+    jacobian(P, D, f, X, Y, a, J);
+    const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+    if (!(s.s2 > 0)) return;  // flipped rings are the untangler's
+    E0 += G.Aref[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
+    auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
+    const double w1 = w2(s.s1), w2v = w2(s.s2);
+    const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
+    const double phi = 0.5 * std::atan2(2 * q, p - r), cs = std::cos(phi), sn = std::sin(phi);
+    const double m00 = w1 * cs * cs + w2v * sn * sn, m01 = (w1 - w2v) * cs * sn, m11 = w1 * sn * sn + w2v * cs * cs;
+    const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
+    const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
+    const double gx0 = D[size_t(c)], gx1 = D[size_t(3 + c)], Af = G.Aref[size_t(f)];
+    const double rx0 = J[0] - T[0], rx1 = J[1] - T[1], ry0 = J[2] - T[2], ry1 = J[3] - T[3];
+    g[0] += Af * (gx0 * (m00 * rx0 + m01 * ry0) + gx1 * (m00 * rx1 + m01 * ry1));
+    g[1] += Af * (gx0 * (m01 * rx0 + m11 * ry0) + gx1 * (m01 * rx1 + m11 * ry1));
+    const double gg = Af * (gx0 * gx0 + gx1 * gx1);
+    H[0] += gg * m00, H[1] += gg * m01, H[2] += gg * m11;
+  }
+  double dx = 0, dy = 0;
+  if (fx && fy) {
+    const double det = H[0] * H[2] - H[1] * H[1];
+    if (!(det > 0)) return;
+    dx = -(H[2] * g[0] - H[1] * g[1]) / det;
+    dy = -(H[0] * g[1] - H[1] * g[0]) / det;
+  } else if (fx) {
+    dx = -g[0] / H[0];
+  } else {
+    dy = -g[1] / H[2];
+  }
+  if (!std::isfinite(dx) || !std::isfinite(dy)) return;
+  const double x0 = X[size_t(v)], y0 = Y[size_t(v)];
+  for (double st = 1; st > 1e-3; st *= 0.5) {
+    X[size_t(v)] = x0 + st * dx, Y[size_t(v)] = y0 + st * dy;
+    double E1 = 0;
+    for (const auto& fc : P.vf[size_t(v)]) E1 += faceEnergy(P, G, fc.first, X, Y, a);
+    if (E1 < E0) return;
+  }
+  X[size_t(v)] = x0, Y[size_t(v)] = y0;
+}
+
+// Local relaxation after prolongation: the vertices of faces whose texel-to-surface area
+// ratio is far from the median (below 1/kRelaxRatio or above kRelaxRatio of it) and their
+// rings, kRelaxSweeps Gauss-Seidel sweeps in index order (deterministic).
+constexpr double kRelaxRatio = 8;
+constexpr int kRelaxSweeps = 8;
+long relaxOutliers(const Problem& P, const EvenLayoutOptions& opt, std::vector<double>& X, std::vector<double>& Y,
+                   double a) {
+  std::vector<double> ratio(size_t(P.nf));
+  for (int f = 0; f < P.nf; ++f) ratio[size_t(f)] = faceDet(P, f, X, Y, a) / P.A[size_t(f)];
+  std::vector<double> sorted = ratio;
+  std::nth_element(sorted.begin(), sorted.begin() + P.nf / 2, sorted.end());
+  const double med = sorted[size_t(P.nf / 2)];
+  std::vector<char> pick(size_t(P.nv), 0);
+  for (int f = 0; f < P.nf; ++f) {
+    const double r = ratio[size_t(f)] / med;
+    if (r > 1 / kRelaxRatio && r < kRelaxRatio) continue;
+    for (int c = 0; c < 3; ++c)
+      for (const auto& fc : P.vf[size_t(P.fv[size_t(f)][size_t(c)])])
+        for (int k = 0; k < 3; ++k) pick[size_t(P.fv[size_t(fc.first)][size_t(k)])] = 1;
+  }
+  std::vector<int> verts;
+  for (int v = 0; v < P.nv; ++v)
+    if (pick[size_t(v)]) verts.push_back(v);
+  const std::vector<double> no_scale(size_t(P.nf), 0.0);
+  StageMetric G(P, no_scale, opt.surface_scale);
+  G.update(a);
+  for (int sweep = 0; sweep < kRelaxSweeps; ++sweep)
+    for (int v : verts) relaxVertex(P, G, v, X, Y, a);
+  return long(verts.size());
+}
+
+// Coarse to fine (layout_coarsen.h): the layout of the coarse domain, read off at the fine
+// vertices, its few flips untangled, the faces far from the median texel density relaxed. False if the coarse level cannot
+// be built or the result keeps a flipped triangle (the caller then solves the mesh itself).
+bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                  const EvenLayoutOptions& opt, EvenLayoutResult& R) {
+  CoarseDomain C;
+  if (!coarsenDomain(M, S, loops, opt.coarse_faces, C)) return false;
+  EvenLayoutOptions co = opt;
+  co.coarse_faces = 0;
+  EvenLayoutResult RC = evenLayout(C.mesh, C.map, C.loops, co);
+  if (RC.flipped > 0) return false;
+  std::vector<double> U, Y;
+  prolongLayout(M, S, loops, C, RC.uv, U, Y);
+  Problem P(M);
+  P.nv = int(M.n_vertices());
+  P.nf = int(M.n_faces());
+  setupFaces(P, S);
+  setupUnknowns(P, S, loops);
+  const double a = RC.aspect;
+  std::vector<double> X(U.size());
+  for (size_t i = 0; i < U.size(); ++i) X[i] = a * U[i];
+  R = EvenLayoutResult{};
+  R.coarse_faces = long(C.mesh.n_faces());
+  R.coarse_efficiency = measureUvStretch(C.mesh, RC.uv, a, 1.0).efficiency;
+  R.iterations = RC.iterations;
+  R.best_iteration = RC.best_iteration;
+  R.energy_start = RC.energy_start;
+  R.energy = RC.energy;
+  R.barrier_excluded_start = RC.barrier_excluded_start;
+  R.start_folds_untangled = RC.start_folds_untangled;
+  R.start_slivers_untangled = RC.start_slivers_untangled;
+  R.untangle_iterations = RC.untangle_iterations;
+  R.solve_residual = RC.solve_residual;
+  R.stopped_by_solver = RC.stopped_by_solver;
+  std::vector<char> in_barrier(size_t(P.nf), 0);
+  if (updateBarrier(P, X, Y, a, in_barrier) > 0) {  // local untangling first, the fold untangler if need be
+    untangleLayout(P, X, Y, a, 60);
+    if (updateBarrier(P, X, Y, a, in_barrier) > 0) {
+      EvenLayoutResult scratch;
+      untangleStart(P, a, X, Y, scratch);
+      updateBarrier(P, X, Y, a, in_barrier);
+    }
+  }
+  R.relaxed_vertices = relaxOutliers(P, opt, X, Y, a);
+  R.aspect = a;
+  writeLayout(M, loops, P, X, Y, a, R);
+  return R.flipped == 0;
+}
+
 }  // namespace
 
 EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
                             const EvenLayoutOptions& opt) {
   if (!(opt.surface_scale > 0)) throw InputError("even layout: surface scale must be positive");
   EvenLayoutResult R;
+  if (opt.coarse_faces > 0 && long(M.n_faces()) > 3 * opt.coarse_faces && coarseToFine(M, S, loops, opt, R)) return R;
+  R = EvenLayoutResult{};
   Problem P(M);
   setup(P, S, loops);
 

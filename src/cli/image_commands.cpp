@@ -33,7 +33,7 @@ namespace {
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
                                             "--puncture", "--ordering", "--texture", "--threads", "--surface",
-                                            "--quads", "--level", "--layout", "--max-faces",
+                                            "--quads", "--level", "--layout", "--layout-coarse", "--max-faces",
                                             "--max-memory"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
@@ -56,6 +56,9 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
   req.layout.slit_gap_px = a.getDouble("--slit-gap", 4.0);
   req.layout.layout = parseLayoutKind(a.get("--layout", "even"));
+  req.layout.even.coarse_faces = a.getInt("--layout-coarse", 50000);
+  if (req.layout.even.coarse_faces != 0 && req.layout.even.coarse_faces < 500)
+    throw InputError("--layout-coarse must be 0 (off) or at least 500 faces");
   req.layout.power_of_two = power_of_two_default ? !a.has("--npot") : a.has("--pot");
   req.bake.bakes = parseBakeList(a.get("--bake", default_bakes));
   req.bake.samples = a.getInt("--samples", 4);
@@ -76,6 +79,9 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "OUT_DIR/atlas.obj (+ atlas.mtl) with the new UVs and one image per bake.\n\n"
         "  --layout L      even (default: texels spread evenly over the surface, stretch-optimized)\n"
         "                  or conformal (the slit rectangle itself)\n"
+        "  --layout-coarse N  meshes above 3N faces get the even layout solved on a coarse\n"
+        "                  triangulation of the domain with about N faces, then read off and\n"
+        "                  relaxed locally (default 50000; 0: solve on the mesh itself, slower)\n"
         "  --size N        longer image side in texels (default 2048; 16..16384)\n"
         "  --aspect 1      force a square image (default: the layout's own aspect)\n"
         "  --pot           both image sides powers of two (the longer the largest <= N)\n"

@@ -162,7 +162,10 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                           {"start_slivers_untangled", L.even.start_slivers_untangled},
                           {"untangle_iterations", L.even.untangle_iterations},
                           {"solve_residual", L.even.solve_residual},
-                          {"stopped_by_solver", L.even.stopped_by_solver}};
+                          {"stopped_by_solver", L.even.stopped_by_solver},
+                          {"coarse_faces", L.even.coarse_faces},
+                          {"coarse_efficiency", L.even.coarse_efficiency},
+                          {"relaxed_vertices", L.even.relaxed_vertices}};
   return j;
 }
 

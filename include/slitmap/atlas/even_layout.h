@@ -69,6 +69,10 @@ struct EvenLayoutOptions {
   bool square = false;         // aspect fixed at 1
   bool power_of_two = false;   // aspect restricted to 2^j
   double aspect = 0;           // > 0: fixed aspect (width / height)
+  // Coarse to fine (layout_coarsen.h): meshes with more than 3 x coarse_faces faces are laid
+  // out on a coarse triangulation of the domain with about coarse_faces faces, read off at the
+  // fine vertices and relaxed locally. 0: always on the mesh itself.
+  long coarse_faces = 50000;
 };
 
 struct EvenLayoutResult {
@@ -85,6 +89,10 @@ struct EvenLayoutResult {
   long untangle_iterations = 0;     // its L-BFGS iterations
   double solve_residual = 0;        // largest relative residual of the global solves
   bool stopped_by_solver = false;   // a global system could not be factorized or solved accurately
+  long coarse_faces = 0;            // faces of the coarse level (0: solved on the mesh itself;
+                                    // iterations, energies and start counts are then the coarse level's)
+  long relaxed_vertices = 0;        // vertices relaxed locally after the coarse level
+  double coarse_efficiency = 0;     // texture efficiency of the coarse level's own layout
 };
 
 // Requires map to be the parallel slit map of mesh with loops = the mesh's boundary loops.
