@@ -108,7 +108,7 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_map PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
-slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/fold_untangle.cpp
+slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/loop_choice.cpp src/atlas/fold_untangle.cpp
   src/atlas/atlas_layout.cpp src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 

@@ -4,6 +4,7 @@
 // bad --layout values.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "map_fixture.h"
 #include "slitmap/jobs/atlas_job.h"
@@ -206,6 +207,33 @@ TEST(EvenLayout, PowerOfTwoSides) {
   EXPECT_EQ(L.width & (L.width - 1), 0);
   EXPECT_EQ(L.height & (L.height - 1), 0);
   EXPECT_EQ(L.stretch.flipped, 0);
+}
+
+TEST(EvenLayout, OuterAutoTakesTheBestProbedPair) {
+  // --outer auto (loop_choice.h): every pair of the (here 4) loops probed once, the best one
+  // mapped and laid out, the trials in the report; --outer auto with --inner is exit 2.
+  auto dir = tempDir("even_auto");
+  const std::string sample = std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj";
+  const std::string json = (dir / "a.json").string();
+  RunResult r = runCli("atlas " + sample + " -o " + (dir / "a").string() + " --size 256 --outer auto --json " + json);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(readBytes(json));
+  const auto& trials = j["loop_choice"]["trials"];
+  ASSERT_EQ(trials.size(), 6u);
+  double best = -1;
+  int bo = -1, bi = -1;
+  for (const auto& t : trials) {
+    EXPECT_GT(t["efficiency"].get<double>(), 0.0);
+    if (t["efficiency"].get<double>() > best) best = t["efficiency"], bo = t["outer"], bi = t["inner"];
+  }
+  EXPECT_EQ(j["outer"].get<int>(), bo);
+  EXPECT_EQ(j["inner"].get<int>(), bi);
+  EXPECT_EQ(j["atlas"]["layout"], "even");
+  EXPECT_EQ(j["atlas"]["flipped_uv"].get<long>(), 0);
+  RunResult bad = runCli("atlas " + sample + " -o " + (dir / "b").string() + " --outer auto --inner 1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--outer auto"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "b"));
 }
 
 TEST(EvenLayout, BadLayoutIsExit2WithNoOutput) {

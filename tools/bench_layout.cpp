@@ -36,9 +36,12 @@ std::map<std::string, double> runOnce(const std::string& obj, const std::string&
   const AtlasResult r = runAtlas(req, p);
   std::map<std::string, double> t;
   double total = 0;
-  for (const auto& [k, v] : p.timings()) total += v;
+  t["layout"] = 0;
+  for (const auto& [k, v] : p.timings()) {
+    total += v;
+    if (k == "layout") t["layout"] = v;
+  }
   t["total"] = total;
-  t["layout"] = p.timings().count("layout") ? p.timings().at("layout") : 0.0;
   t["efficiency"] = r.layout.stretch.efficiency;
   t["even"] = r.layout.kind == LayoutKind::Even ? 1 : 0;
   t["coarse_faces"] = double(r.layout.even.coarse_faces);

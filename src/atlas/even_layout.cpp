@@ -798,7 +798,7 @@ bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<Boundary
   std::vector<char> in_barrier(size_t(P.nf), 0);
   if (updateBarrier(P, X, Y, a, in_barrier) > 0) {  // local untangling first, the fold untangler if need be
     untangleLayout(P, X, Y, a, 60);
-    if (updateBarrier(P, X, Y, a, in_barrier) > 0) {
+      if (updateBarrier(P, X, Y, a, in_barrier) > 0) {
       EvenLayoutResult scratch;
       untangleStart(P, a, X, Y, scratch);
       updateBarrier(P, X, Y, a, in_barrier);

@@ -12,9 +12,6 @@ namespace {
 
 constexpr double kTwoPi = 2 * M_PI;
 constexpr int kMinLoopVertices = 4;
-// The coarse level is built only if at most this share of the fine faces is folded or
-// degenerate in the domain (the coarse layout's untangler then removes what is left of them).
-constexpr double kMaxStartFolds = 1e-4;
 constexpr int kMaxWalk = 1000;  // steps of one point location
 
 double wrap(double d) { return d - kTwoPi * std::round(d / kTwoPi); }
@@ -140,8 +137,8 @@ void collapseShortestEdges(TriMesh& C, const Domain& d, std::vector<int>& loop_s
   }
 }
 
-// Every fine face positively oriented in the domain (the layout's start is flip-free).
-bool positivelyOriented(const TriMesh& M, const Domain& d) {
+// At most max_folded of the fine faces folded or degenerate in the domain.
+bool positivelyOriented(const TriMesh& M, const Domain& d, double max_folded) {
   long bad = 0, zero = 0;
   for (auto f : M.faces()) {
     int c[3], k = 0;
@@ -150,7 +147,7 @@ bool positivelyOriented(const TriMesh& M, const Domain& d) {
     if (o < 0) ++bad;
     else if (!(o > 0)) ++zero;
   }
-  return double(bad + zero) <= kMaxStartFolds * double(M.n_faces());
+  return double(bad + zero) <= max_folded * double(M.n_faces());
 }
 
 // The coarse mesh's map: levels and roles per coarse loop from the fine loop it lies on, u
@@ -188,9 +185,9 @@ void coarseMap(const SlitMap& S, const Domain& d, CoarseDomain& out) {
 }  // namespace
 
 bool coarsenDomain(const TriMesh& fine, const SlitMap& S, const std::vector<BoundaryLoop>& loops, long target_faces,
-                   CoarseDomain& out) {
+                   CoarseDomain& out, double max_folded) {
   const Domain d = domainOf(fine, S, loops);
-  if (!positivelyOriented(fine, d)) return false;
+  if (!positivelyOriented(fine, d, max_folded)) return false;
   out.mesh = fine;
   TriMesh& C = out.mesh;
   OpenMesh::VPropHandleT<int> fine_id;

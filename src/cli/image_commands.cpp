@@ -44,8 +44,13 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.map.clean.weld_eps = a.getDouble("--weld", 0.0);
   if (req.map.clean.weld_eps < 0) throw InputError("--weld must be >= 0");
   req.map.clean.component = a.getInt("--component", -1);
-  req.map.map.outer = a.getInt("--outer", 0);
-  req.map.map.inner = a.getInt("--inner", 1);
+  if (a.get("--outer") == "auto") {
+    if (a.has("--inner")) throw InputError("--outer auto chooses --inner too: give neither or both as numbers");
+    req.map.choose_loops = true;
+  } else {
+    req.map.map.outer = a.getInt("--outer", 0);
+    req.map.map.inner = a.getInt("--inner", 1);
+  }
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.map.read.allow_external_files = a.has("--allow-external-files");
   applyMemoryBudget(a);
@@ -94,6 +99,8 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --texture-flip-v  sample that image at (s, 1 - t) (v-down UVs)\n"
         "  --threads T     baking threads (default 2; the images do not depend on it)\n"
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
+        "  --outer auto    gamma_0 and gamma_1 chosen among the 5 longest loops by the even layout's\n"
+        "                  texture efficiency (one map and a small layout per pair; report: loop_choice)\n"
         "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
         "  --max-faces N   refuse meshes with more than N triangles (as for map)\n"
         "  --max-memory MB memory budget (as for map; default 80%% of RAM)\n"

@@ -44,6 +44,10 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
               estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
   MapRequest mreq = req.map;
   mreq.domain = Domain::Parallel;
+  mreq.probe_layout = req.layout.even;
+  mreq.probe_layout.square = req.layout.square;
+  mreq.probe_layout.power_of_two = req.layout.power_of_two;
+  mreq.choose_loops = mreq.choose_loops && req.layout.layout == LayoutKind::Even;
   R.map = runSlitMap(mreq, progress);
   const TriMesh& M = R.map.surface.clean.mesh;
   const double faces = double(M.n_faces());

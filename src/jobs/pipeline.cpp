@@ -51,7 +51,14 @@ MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   const TriMesh& M = R.surface.clean.mesh;
   checkMemory(req.input, "the map of " + std::to_string(M.n_faces()) + " faces",
               estimateMapBytes(double(M.n_faces())));
-  R.map = computeSlitMap(M, R.surface.topology.loops, req.map, progress, req.input);
+  SlitMapOptions map = req.map;
+  if (req.choose_loops && R.surface.topology.loops.size() >= 3) {
+    progress.begin("loops");
+    R.loop_choice = chooseLayoutLoops(M, R.surface.topology.loops, req.map, req.probe_layout);
+    map.outer = R.loop_choice.outer;
+    map.inner = R.loop_choice.inner;
+  }
+  R.map = computeSlitMap(M, R.surface.topology.loops, map, progress, req.input);
   progress.begin("untangle");
   R.untangled_vertices = untangleFolds(M, R.surface.topology.loops, R.map);
   progress.begin("quality");

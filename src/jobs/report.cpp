@@ -107,6 +107,12 @@ nlohmann::json mapReport(const MapResult& R, const Progress& progress) {
   j["domain"] = R.domain == Domain::Parallel ? "parallel" : "circular";
   j["outer"] = S.outer;
   j["inner"] = S.inner;
+  if (!R.loop_choice.trials.empty()) {
+    json trials = json::array();
+    for (const auto& t : R.loop_choice.trials)
+      trials.push_back({{"outer", t.outer}, {"inner", t.inner}, {"efficiency", t.efficiency}});
+    j["loop_choice"] = {{"by", "even layout texture efficiency, probe of ~4000 faces"}, {"trials", trials}};
+  }
   j["log_rho"] = S.log_rho;
   j["rectangle"] = {{"width", 2 * M_PI}, {"height", -S.log_rho}};
   for (size_t k = 0; k < S.role.size(); ++k) {

@@ -40,11 +40,12 @@ struct CoarseDomain {
   std::vector<int> fine_vertex;  // per coarse vertex: its vertex in the fine mesh
 };
 
-// Builds the coarse domain with about target_faces faces. False (out unspecified) when the
-// fine mesh is not positively oriented in the domain, or the collapses stop above 3/4 of
-// its faces.
+// Builds the coarse domain with about target_faces faces. False (out unspecified) when more
+// than max_folded of the fine faces are folded or degenerate in the domain (prolongation
+// needs a nearly positive start; the coarse layout's untangler removes the rest), or the
+// collapses stop above 3/4 of its faces.
 bool coarsenDomain(const TriMesh& fine, const SlitMap& map, const std::vector<BoundaryLoop>& loops,
-                   long target_faces, CoarseDomain& out);
+                   long target_faces, CoarseDomain& out, double max_folded = 1e-4);
 
 // The fine layout from the coarse one (coarse_uv per coarse half-edge, as evenLayout writes
 // it): per fine vertex its base U (in periods; a corner on the cut's high side adds 1) and V.

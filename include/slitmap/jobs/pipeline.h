@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "slitmap/atlas/loop_choice.h"
 #include "slitmap/map/map_quality.h"
 #include "slitmap/repair/mesh_clean.h"
 #include "slitmap/io/mesh_io.h"
@@ -23,6 +24,10 @@ struct MapRequest {
   TopologyOptions topology;
   SlitMapOptions map;
   Domain domain = Domain::Parallel;
+  // --outer auto (atlas, export, run): gamma_0 and gamma_1 chosen by the even layout's
+  // efficiency (loop_choice.h), with the layout options of the atlas that follows.
+  bool choose_loops = false;
+  EvenLayoutOptions probe_layout;
 };
 
 // The prepared surface: cleaned and brought to genus 0 with >= 2 boundary loops.
@@ -42,6 +47,7 @@ struct MapResult {
   double cauchy_riemann = 0;
   Domain domain = Domain::Parallel;
   long untangled_vertices = 0;       // interior vertices moved to remove folds (untangleFolds)
+  LoopChoice loop_choice;            // with --outer auto: the pairs tried (else no trials)
 };
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
