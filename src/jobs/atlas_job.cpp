@@ -78,6 +78,22 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   }
   progress.begin("layout");
   R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
+  // --outer auto: a probe can mispredict; a chosen pair whose layout falls below the first
+  // pair's probe is replaced by the first pair (the default), mapped and laid out again.
+  const auto& trials = R.map.loop_choice.trials;
+  if (!trials.empty() && (R.map.map.outer != trials[0].outer || R.map.map.inner != trials[0].inner) &&
+      R.layout.stretch.efficiency < trials[0].efficiency) {
+    MapRequest first = mreq;
+    first.choose_loops = false;
+    first.map.outer = trials[0].outer;
+    first.map.inner = trials[0].inner;
+    const LoopChoice choice = R.map.loop_choice;
+    mapSurface(first, progress, R.map);
+    R.map.loop_choice = choice;
+    R.map.loop_choice_reverted = true;
+    progress.begin("layout");
+    R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
+  }
   progress.begin("bake");
   MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
   R.color_source = eval.colorSource();

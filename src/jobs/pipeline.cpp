@@ -46,8 +46,13 @@ std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau,
 
 MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   MapResult R;
-  R.domain = req.domain;
   prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read);
+  mapSurface(req, progress, R);
+  return R;
+}
+
+void mapSurface(const MapRequest& req, Progress& progress, MapResult& R) {
+  R.domain = req.domain;
   const TriMesh& M = R.surface.clean.mesh;
   checkMemory(req.input, "the map of " + std::to_string(M.n_faces()) + " faces",
               estimateMapBytes(double(M.n_faces())));
@@ -74,7 +79,6 @@ MapResult runSlitMap(const MapRequest& req, Progress& progress) {
       worst = std::max(worst, std::abs(R.map.u[size_t(v.idx())] - R.map.level[k]));
   R.straightness = worst / std::abs(R.map.log_rho);
   progress.end();
-  return R;
 }
 
 }  // namespace slitmap

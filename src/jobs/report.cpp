@@ -111,7 +111,9 @@ nlohmann::json mapReport(const MapResult& R, const Progress& progress) {
     json trials = json::array();
     for (const auto& t : R.loop_choice.trials)
       trials.push_back({{"outer", t.outer}, {"inner", t.inner}, {"efficiency", t.efficiency}});
-    j["loop_choice"] = {{"by", "even layout texture efficiency, probe of ~4000 faces"}, {"trials", trials}};
+    j["loop_choice"] = {{"by", "even layout texture efficiency, probe of ~4000 faces"},
+                        {"trials", trials},
+                        {"reverted_to_first", R.loop_choice_reverted}};
   }
   j["log_rho"] = S.log_rho;
   j["rectangle"] = {{"width", 2 * M_PI}, {"height", -S.log_rho}};

@@ -48,11 +48,14 @@ struct MapResult {
   Domain domain = Domain::Parallel;
   long untangled_vertices = 0;       // interior vertices moved to remove folds (untangleFolds)
   LoopChoice loop_choice;            // with --outer auto: the pairs tried (else no trials)
+  bool loop_choice_reverted = false; // the chosen pair's layout fell below the first pair's probe
 };
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
                     Progress& progress, PreparedSurface& out, const ReadOptions& read = {});
 MapResult runSlitMap(const MapRequest& request, Progress& progress);
+// The map part of runSlitMap on R.surface (already prepared): loop choice, map, quality.
+void mapSurface(const MapRequest& request, Progress& progress, MapResult& R);
 
 // The texture coordinates of the output (docs/formats.md "Conventions"):
 //  parallel: U = v / 2 pi, V = u / log rho  (gamma_0 at V = 0, gamma_1 at V = 1);
