@@ -762,8 +762,9 @@ long relaxOutliers(const Problem& P, const EvenLayoutOptions& opt, std::vector<d
 }
 
 // Coarse to fine (layout_coarsen.h): the layout of the coarse domain, read off at the fine
-// vertices, its few flips untangled, the faces far from the median texel density relaxed. False if the coarse level cannot
-// be built or the result keeps a flipped triangle (the caller then solves the mesh itself).
+// vertices, its few flips untangled, the faces far from the median texel density relaxed.
+// False if the coarse level cannot be built or does not improve on its start, or the result
+// keeps a flipped triangle (the caller then solves the mesh itself).
 bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
                   const EvenLayoutOptions& opt, EvenLayoutResult& R) {
   CoarseDomain C;
@@ -771,7 +772,9 @@ bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<Boundary
   EvenLayoutOptions co = opt;
   co.coarse_faces = 0;
   EvenLayoutResult RC = evenLayout(C.mesh, C.map, C.loops, co);
-  if (RC.flipped > 0) return false;
+  // a coarse level that flipped or never improved on its start (its solver gave up: crushed
+  // beyond what it resolves) is no guide; the mesh itself is then solved
+  if (RC.flipped > 0 || RC.best_iteration == 0) return false;
   std::vector<double> U, Y;
   prolongLayout(M, S, loops, C, RC.uv, U, Y);
   Problem P(M);
