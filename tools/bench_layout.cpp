@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
   }
   std::printf("| mesh | triangles | layout | atlas (s) | layout stage (s) | extra over conformal | efficiency | coarse faces | peak MB |\n"
               "|---|---|---|---|---|---|---|---|---|\n");
-  for (const auto& [name, obj] : meshes) {
+  for (const auto& mesh : meshes) {
+    const std::string name = mesh.first, obj = mesh.second;  // lambdas below capture these
     const long triangles = long(readMesh(obj).triangles.size());
     struct Variant {
       const char* label;
