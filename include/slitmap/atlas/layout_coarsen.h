@@ -10,14 +10,17 @@
 // affine map, so what is lost is the variation of the conformal factor inside a coarse face.
 //
 // How:
-// 1. The coarse mesh: OpenMesh's decimater, shortest 3D edge first (coarse faces about even
-//    on the surface, which is what the layout evens out), with a module that allows a collapse
-//    only if every face around it stays positively oriented in the slit domain and keeps its
-//    3D normal within 90 degrees and a non-zero area; a boundary vertex moves only along a
-//    boundary edge of its own loop and only where U is monotone across it (so both ends of
-//    every slit stay), and every loop keeps at least 4 vertices. Coarse vertices are fine
-//    vertices at their own domain coordinates: the coarse triangulation covers the same
-//    domain, every boundary on the same level.
+// 1. The coarse mesh: halfedge collapses (OpenMesh's collapse and topological test), the
+//    shortest 3D edge first (coarse faces about even on the surface, which is what the layout
+//    evens out). A collapse is allowed only if every face around it stays positively oriented
+//    in the slit domain and keeps its 3D normal within 90 degrees and a non-zero area; a
+//    boundary vertex moves only along a boundary edge of its own loop and only where U is
+//    monotone across it (so both ends of every slit stay), and every loop keeps at least 4
+//    vertices. Coarse vertices are fine vertices at their own domain coordinates: the coarse
+//    triangulation covers the same domain, every boundary on the same level. Own loop rather
+//    than OpenMesh's decimater with a constraint module: that re-evaluates every outgoing
+//    halfedge of every vertex around each collapse and took 7.5 s for 250k -> 50k faces; a
+//    bucket queue that tests legality only when an edge comes up takes 0.44-0.84 s.
 // 2. Prolongation: a fine boundary vertex is interpolated by its U along its loop's coarse
 //    chord, on the loop's level (exact); a fine interior vertex is located in the coarse
 //    triangulation by walking from the face of an already placed neighbour (breadth first
