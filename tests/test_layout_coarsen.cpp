@@ -12,6 +12,7 @@
 #include "map_fixture.h"
 #include "slitmap/atlas/layout_coarsen.h"
 #include "slitmap/io/mesh_io.h"
+#include "slitmap/jobs/pipeline.h"
 #include "test_util.h"
 
 using namespace slitmap;
@@ -27,12 +28,16 @@ std::vector<Eigen::Vector2d> linearLayout(const TriMesh& M, const SlitMap& S) {
   return uv;
 }
 
-void checkCoarsening(const Mapped& m, long target) {
+void checkCoarsening(const Mapped& m, long target, bool must_build = true) {
   CoarseDomain C;
-  ASSERT_TRUE(coarsenDomain(m.mesh, m.map, m.topo.loops, target, C));
+  const bool built = coarsenDomain(m.mesh, m.map, m.topo.loops, target, C);
+  if (!must_build && !built) return;
+  ASSERT_TRUE(built);
   const TriMesh& K = C.mesh;
-  EXPECT_LE(long(K.n_faces()), target);
-  EXPECT_GE(long(K.n_faces()), target - 2);
+  if (must_build) {  // generated and corpus meshes reach the target; fuzzed ones may stop early
+    EXPECT_LE(long(K.n_faces()), target);
+    EXPECT_GE(long(K.n_faces()), target - 2);
+  }
   ASSERT_EQ(C.loops.size(), m.topo.loops.size());  // no loop lost or merged
   // the coarse map: positive faces, exact levels, the same u as the fine vertex
   long negative = 0;
@@ -85,6 +90,24 @@ TEST(LayoutCoarsen, GeneratedMeshesKeepTheDomainAndProlongExactly) {
   Mapped face = mapMesh(makeFaceShell(20000));
   untangleFolds(face.mesh, face.topo.loops, face.map);
   checkCoarsening(face, 3000);
+}
+
+TEST(LayoutCoarsen, FuzzFindings) {
+  // Inputs fuzz_coarsen found (tests/fuzz/regressions/coarsen): a coarse gamma_0 chord
+  // wider than pi was unwrapped the wrong way round. Either no coarse level (start not
+  // positive enough) or an exact one.
+  const auto dir = std::filesystem::path(SLITMAP_SOURCE_DIR) / "tests/fuzz/regressions/coarsen";
+  int cases = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    MapRequest req;
+    req.input = entry.path().string();
+    Progress p(true);
+    MapResult R = runSlitMap(req, p);
+    Mapped m{R.surface.clean.mesh, R.surface.topology, R.map};
+    checkCoarsening(m, std::max(4L, long(m.mesh.n_faces()) / 3), false);
+    ++cases;
+  }
+  EXPECT_GE(cases, 1);
 }
 
 TEST(LayoutCoarsen, CorpusScans) {

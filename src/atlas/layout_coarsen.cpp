@@ -13,6 +13,10 @@ namespace {
 constexpr double kTwoPi = 2 * M_PI;
 constexpr int kMinLoopVertices = 4;
 constexpr int kMaxWalk = 1000;  // steps of one point location
+// Largest U extent of a face (and so of an edge): unwrapping a face next to one of its
+// corners (wrap into (-pi, pi]) is only right for faces narrower than pi; coarse faces are
+// kept below pi / 2, and a fine mesh with a face wider than that gets no coarse level.
+constexpr double kMaxSpan = M_PI / 2;
 
 double wrap(double d) { return d - kTwoPi * std::round(d / kTwoPi); }
 
@@ -76,6 +80,7 @@ bool collapseOk(TriMesh& M, const Domain& d, const std::vector<int>& loop_size, 
     }
     const double xa = d.x[size_t(c[0])];
     const double xb = wrap(d.x[size_t(c[1])] - xa), xc = wrap(d.x[size_t(c[2])] - xa);
+    if (std::abs(xb) > kMaxSpan || std::abs(xc) > kMaxSpan || std::abs(xb - xc) > kMaxSpan) return false;
     const double yb = d.y[size_t(c[1])] - d.y[size_t(c[0])], yc = d.y[size_t(c[2])] - d.y[size_t(c[0])];
     // non-degenerate: sin of the corner angle above 1e-10, in the domain and in 3D
     const double area2 = xb * yc - xc * yb;
@@ -137,13 +142,16 @@ void collapseShortestEdges(TriMesh& C, const Domain& d, std::vector<int>& loop_s
   }
 }
 
-// At most max_folded of the fine faces folded or degenerate in the domain.
+// At most max_folded of the fine faces folded or degenerate in the domain, and none wider
+// than kMaxSpan.
 bool positivelyOriented(const TriMesh& M, const Domain& d, double max_folded) {
   long bad = 0, zero = 0;
   for (auto f : M.faces()) {
     int c[3], k = 0;
     for (auto v : M.fv_range(f)) c[k++] = v.idx();
     const double o = orient(d, c[0], c[1], c[2], d.x[size_t(c[0])]);
+    const double xb = wrap(d.x[size_t(c[1])] - d.x[size_t(c[0])]), xc = wrap(d.x[size_t(c[2])] - d.x[size_t(c[0])]);
+    if (std::abs(xb) > kMaxSpan || std::abs(xc) > kMaxSpan || std::abs(xb - xc) > kMaxSpan) return false;
     if (o < 0) ++bad;
     else if (!(o > 0)) ++zero;
   }

@@ -36,6 +36,25 @@ obj += "".join("vt %g %g\n" % t for t in UV) + "vn 0 0 1\n"
 obj += "".join("f %d/%d/1 %d/%d/1 %d/%d/1\n" % (a + 1, a + 1, b + 1, b + 1, c + 1, c + 1) for a, b, c in T)
 put("obj", "grid.obj", obj)
 put("obj", "quad_negative.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\n")
+
+
+# The coarse level (fuzz_coarsen): the grid above, and a 10x10 grid with two cells removed
+# (three loops: gamma_0, gamma_1 and one slit), slightly bumped.
+def grid_obj(n, holes):
+    vs = [(x, y, 0.05 * ((x * 7 + y * 3) % 5)) for y in range(n + 1) for x in range(n + 1)]
+    ts = []
+    for y in range(n):
+        for x in range(n):
+            if (x, y) in holes:
+                continue
+            a, b = y * (n + 1) + x, y * (n + 1) + x + 1
+            c, d = (y + 1) * (n + 1) + x + 1, (y + 1) * (n + 1) + x
+            ts += [(a, b, c), (a, c, d)]
+    return "".join("v %g %g %g\n" % v for v in vs) + "".join("f %d %d %d\n" % (a + 1, b + 1, c + 1) for a, b, c in ts)
+
+
+put("coarsen", "grid.obj", grid_obj(3, {(1, 1)}))
+put("coarsen", "grid10_two_holes.obj", grid_obj(10, {(3, 3), (6, 6)}))
 put("mtl", "basic.mtl", "newmtl a\nKa 0 0 0\nKd 1 1 1\nmap_Kd -s 1 1 1 t.png\n")
 
 # PLY: ASCII with colours, binary little- and big-endian.
