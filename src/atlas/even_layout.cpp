@@ -533,6 +533,36 @@ void updateAspect(const Problem& P, const EvenLayoutOptions& opt, std::vector<do
   }
 }
 
+// SLIM's local step for one face of Jacobian J: the closest rotation T (row-major) and the
+// proxy's metric M = W^T W (m00, m01, m11), W = U diag(w) U^T with w_i^2 = (1 + s_i)(1 +
+// s_i^2) / s_i^3 (header; capped at kMaxWeight2), U the left singular vectors; faces
+// outside the barrier get the rigid pull kPullWeight2 instead.
+struct LocalStep {
+  double T[4];
+  double M[3];
+};
+LocalStep slimLocalStep(const double J[4], bool in_barrier) {
+  LocalStep L;
+  const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
+  L.T[0] = std::cos(theta), L.T[1] = -std::sin(theta), L.T[2] = std::sin(theta), L.T[3] = std::cos(theta);
+  if (in_barrier) {
+    const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
+    auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
+    const double w1 = w2(s.s1), w2v = w2(s.s2);
+    // left singular vectors: eigenvectors of J J^T
+    const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
+    const double phi = 0.5 * std::atan2(2 * q, p - r);
+    const double c = std::cos(phi), sn = std::sin(phi);
+    L.M[0] = w1 * c * c + w2v * sn * sn;
+    L.M[1] = (w1 - w2v) * c * sn;
+    L.M[2] = w1 * sn * sn + w2v * c * c;
+  } else {
+    L.M[0] = L.M[2] = kPullWeight2;
+    L.M[1] = 0;
+  }
+  return L;
+}
+
 // SLIM's local step and the assembly of the proxy's normal equations K z = b (targets:
 // rotations, the scale being in the reference operators).
 void assembleProxy(Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
@@ -546,24 +576,9 @@ void assembleProxy(Problem& P, const StageMetric& G, const std::vector<double>& 
     const auto& D = Dref[size_t(f)];
     double J[4];
     jacobian(P, D, f, X, Y, a, J);
-    const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
-    const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
-    double Mw[3];  // M = W^T W: m00, m01, m11
-    if (in_barrier[size_t(f)]) {
-      const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
-      auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
-      const double w1 = w2(s.s1), w2v = w2(s.s2);
-      // left singular vectors: eigenvectors of J J^T
-      const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
-      const double phi = 0.5 * std::atan2(2 * q, p - r);
-      const double c = std::cos(phi), sn = std::sin(phi);
-      Mw[0] = w1 * c * c + w2v * sn * sn;
-      Mw[1] = (w1 - w2v) * c * sn;
-      Mw[2] = w1 * sn * sn + w2v * c * c;
-    } else {
-      Mw[0] = Mw[2] = kPullWeight2;
-      Mw[1] = 0;
-    }
+    const LocalStep L = slimLocalStep(J, in_barrier[size_t(f)]);
+    const double* T = L.T;
+    const double* Mw = L.M;
     const auto& v = P.fv[size_t(f)];
     const auto& o = P.off[size_t(f)];
     const double Af = Aref[size_t(f)];
@@ -694,13 +709,9 @@ void relaxVertex(const Problem& P, const StageMetric& G, int v, std::vector<doub
     const Svd2 s = svd2(J[0], J[1], J[2], J[3]);
     if (!(s.s2 > 0)) return;  // flipped rings are the untangler's
     E0 += G.Aref[size_t(f)] * (s.s1 * s.s1 + s.s2 * s.s2 + 1 / (s.s1 * s.s1) + 1 / (s.s2 * s.s2));
-    auto w2 = [](double x) { return std::min(kMaxWeight2, (1 + x) * (1 + x * x) / (x * x * x)); };
-    const double w1 = w2(s.s1), w2v = w2(s.s2);
-    const double p = J[0] * J[0] + J[1] * J[1], q = J[0] * J[2] + J[1] * J[3], r = J[2] * J[2] + J[3] * J[3];
-    const double phi = 0.5 * std::atan2(2 * q, p - r), cs = std::cos(phi), sn = std::sin(phi);
-    const double m00 = w1 * cs * cs + w2v * sn * sn, m01 = (w1 - w2v) * cs * sn, m11 = w1 * sn * sn + w2v * cs * cs;
-    const double theta = std::atan2(J[2] - J[1], J[0] + J[3]);
-    const double T[4] = {std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta)};
+    const LocalStep L = slimLocalStep(J, true);
+    const double* T = L.T;
+    const double m00 = L.M[0], m01 = L.M[1], m11 = L.M[2];
     const double gx0 = D[size_t(c)], gx1 = D[size_t(3 + c)], Af = G.Aref[size_t(f)];
     const double rx0 = J[0] - T[0], rx1 = J[1] - T[1], ry0 = J[2] - T[2], ry1 = J[3] - T[3];
     g[0] += Af * (gx0 * (m00 * rx0 + m01 * ry0) + gx1 * (m00 * rx1 + m01 * ry1));
