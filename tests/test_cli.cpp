@@ -59,6 +59,8 @@ TEST(Cli, BadInputs) {
                 dir / "nodir" / "x.obj");
   expectRefused("map " + p.string() + o + " --bogus", "unknown option", out);
   expectRefused("map " + p.string() + o + " --domain square", "--domain", out);
+  expectRefused("map " + p.string() + o + " --cut 1,2", "--cut", out);
+  expectRefused("map " + p.string() + o + " --cut 1,2,nan", "--cut", out);
   // The input is never overwritten.
   const std::string before = readBytes(p);
   RunResult r = runCli("map " + p.string() + " -o " + p.string() + " --quiet");

@@ -123,6 +123,33 @@ TEST(EvenLayout, HoldsLevelsAndSlitsAndNeverFlips) {
   EXPECT_LT(L.even.solve_residual, 1e-10);
 }
 
+TEST(EvenLayout, NewtonStepsReachALowerEnergyThanSlimAtTheSameCap) {
+  // The same layout with and without the projected Newton steps, 30 iterations at most: Newton
+  // takes over once SLIM slows down, and ends at a lower energy, with every level exact, no
+  // flip, and an efficiency no lower.
+  auto m = mapMesh(makePlanarThreeHoles(0.03));
+  AtlasOptions o;
+  o.size = 512;
+  o.slit_gap_px = 0;
+  o.even.max_iterations = 30;
+  o.even.tolerance = 0;
+  o.even.newton = false;
+  const AtlasLayout slim = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  o.even.newton = true;
+  const AtlasLayout L = layoutAtlas(m.mesh, m.map, m.topo.loops, o);
+  ASSERT_EQ(slim.kind, LayoutKind::Even) << slim.fallback;
+  ASSERT_EQ(L.kind, LayoutKind::Even) << L.fallback;
+  EXPECT_EQ(slim.even.newton_iterations, 0);
+  EXPECT_GT(L.even.newton_iterations, 5);
+  EXPECT_EQ(L.stretch.flipped, 0);
+  expectExactLevels(m, L);
+  std::printf("planar three holes, 30 iterations: SLIM E %.4f efficiency %.4f; with Newton (%d steps) E %.4f efficiency %.4f\n",
+              slim.even.energy, slim.stretch.efficiency, L.even.newton_iterations, L.even.energy, L.stretch.efficiency);
+  EXPECT_LT(L.even.energy, slim.even.energy);
+  EXPECT_GE(L.stretch.efficiency, slim.stretch.efficiency - 1e-3);
+  EXPECT_LT(L.even.solve_residual, 1e-10);
+}
+
 TEST(EvenLayout, CoarseToFineKeepsLevelsAndEfficiency) {
   // The coarse-to-fine path (layout_coarsen.h) against the solve on the mesh itself: the same
   // structure exactly, no flip, nearly the same efficiency, deterministic.

@@ -55,6 +55,63 @@ TEST(Topology, ExplicitPunctureUsesTheNearestVertex) {
   EXPECT_LT((r.modifications[0].position - Eigen::Vector3d(0.5, 0.2, 0)).norm(), 0.08);
 }
 
+TEST(Topology, SeamCutLengthensTheLoopItReachesAndKeepsTheTopology) {
+  // A cut from (0.75, 0) goes to the outer circle (0.25 away; the hole is 0.45 away): the
+  // outer loop then runs along both sides of the seam, the counts of loops and the genus stay.
+  TriMesh M = build(meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0, 0}, 0.3)}, 0.05));
+  const int chi = eulerCharacteristic(M);
+  const long nv = long(M.n_vertices());
+  TopologyOptions o;
+  o.cuts = {Eigen::Vector3d(0.75, 0.0, 0)};
+  TopologyResult r = prepareTopology(M, o, "annulus");
+  ASSERT_EQ(r.loops.size(), 2u);
+  EXPECT_EQ(genus(M), 0);
+  EXPECT_EQ(eulerCharacteristic(M), chi);
+  ASSERT_FALSE(r.modifications.empty());
+  EXPECT_EQ(r.modifications[0].kind, "seam_cut");
+  EXPECT_LT((r.modifications[0].position - Eigen::Vector3d(0.75, 0, 0)).norm(), 0.05);
+  EXPECT_GT(long(M.n_vertices()), nv);
+  // The outer loop: 2 pi plus both sides of an edge path at least 0.25 long (and not much more).
+  EXPECT_GT(r.loops[0].length, 2 * M_PI + 2 * 0.24);
+  EXPECT_LT(r.loops[0].length, 2 * M_PI + 2 * 0.40);
+  EXPECT_NEAR(r.loops[1].length, 2 * M_PI * 0.3, 0.02);
+  // The tip is on the boundary once: its one fan is kept, every other seam vertex doubled.
+  bool tip_on_loop = false;
+  for (auto v : r.loops[0].vertices)
+    if ((toEigen(M.point(v)) - r.modifications[0].position).norm() < 1e-12) tip_on_loop = true;
+  EXPECT_TRUE(tip_on_loop);
+}
+
+TEST(Topology, SeamCutOnAClosedSurfaceReachesAPuncture) {
+  TriMesh M = build(meshSphere(1.0, 3));
+  TopologyOptions o;
+  o.cuts = {Eigen::Vector3d(1, 0, 0)};
+  TopologyResult r = prepareTopology(M, o, "sphere");
+  ASSERT_EQ(r.loops.size(), 2u);
+  EXPECT_EQ(genus(M), 0);
+  EXPECT_EQ(r.modifications[2].kind, "seam_cut");
+}
+
+TEST(Topology, OuterFarPuncturesBothEndsOfALongestGeodesic) {
+  // A 6 x 2 ellipse with two small holes near its centre: the ends of a longest geodesic are
+  // near the ends of the major axis, and their loops are the ones reported for gamma_0/1.
+  TriMesh M = build(meshPlanarDomain(ellipseCurve({0, 0}, 3.0, 1.0),
+                                     {circleCurve({-0.5, 0}, 0.2), circleCurve({0.5, 0}, 0.2)}, 0.08));
+  TopologyOptions o;
+  o.far_poles = true;
+  TopologyResult r = prepareTopology(M, o, "ellipse");
+  ASSERT_EQ(r.loops.size(), 5u);
+  ASSERT_EQ(r.far_loops.size(), 2u);
+  ASSERT_EQ(r.far_poles.size(), 2u);
+  EXPECT_NE(r.far_loops[0], r.far_loops[1]);
+  EXPECT_GT(std::abs(r.far_poles[0].x()), 2.5);
+  EXPECT_GT(std::abs(r.far_poles[1].x()), 2.5);
+  EXPECT_LT(r.far_poles[0].x() * r.far_poles[1].x(), 0);  // opposite ends
+  for (int k = 0; k < 2; ++k)  // each loop is the link of its punctured vertex
+    EXPECT_LT((r.loops[size_t(r.far_loops[size_t(k)])].centroid - r.far_poles[size_t(k)]).norm(), 0.1);
+  EXPECT_EQ(genus(M), 0);
+}
+
 TEST(Topology, ClosedSphereGetsTwoFarApartPunctures) {
   TriMesh M = build(meshSphere(1.0, 3));
   TopologyResult r = prepareTopology(M, {}, "sphere");

@@ -1,6 +1,7 @@
 #include "slitmap/atlas/even_layout.h"
 
 #include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
@@ -21,6 +22,7 @@ constexpr double kHomotopyEnergy = 1e9;  // start energies above this are solved
 constexpr int kStageIterations = 8;      // iterations at most per intermediate stage
 constexpr double kStageScale = 3;        // largest change of a face's reference size per stage
 constexpr int kMaxStages = 40;
+constexpr double kNewtonSwitch = 0.02;   // SLIM hands over to Newton below this relative decrease
 
 // Closed-form singular values of a 2x2 matrix [[a, b], [c, d]]; s2 carries the sign of det.
 struct Svd2 {
@@ -616,13 +618,89 @@ void assembleProxy(Problem& P, const StageMetric& G, const std::vector<double>& 
   }
 }
 
-// SLIM's global step: K z = b with the symbolic analysis of the first iteration reused;
-// (dX, dY) = z - (X, Y) on the free unknowns. A proxy whose weights span too many orders of
-// magnitude can lose positive definiteness in floating point: false then, and the iterate
-// so far (flip-free) is the result.
-bool solveProxy(const Problem& P, SpdSolver& solver, bool& factored, const Eigen::VectorXd& b, Eigen::VectorXd& z,
-                const std::vector<double>& X, const std::vector<double>& Y, std::vector<double>& dX,
-                std::vector<double>& dY, EvenLayoutResult& R) {
+// Projected Newton (Teran, Sifakis, Irving, Fedkiw 2005, "Robust quasistatic finite
+// elements and flesh simulation", §4: each element's Hessian made positive semi-definite
+// before assembly), used once every face is in the barrier. Per face, with I = |J|_F^2 and
+// d = det J, the symmetric Dirichlet density is f(J) = s1^2 + s2^2 + s1^-2 + s2^-2 =
+// I (1 + d^-2) (in 2D |J^-1|_F = |J|_F / |d|), so with c = dd/dJ (the cofactor):
+//   grad f = 2 J (1 + d^-2) - 2 I d^-3 c,
+//   hess f = 2 (1 + d^-2) Id - 4 d^-3 (J c^T + c J^T) + 6 I d^-4 c c^T - 2 I d^-3 dd^2/dJ^2.
+// Its negative eigenvalues (4 x 4, closed form by Eigen) are clamped to zero; the assembled
+// system H delta = -g has SLIM's sparsity pattern, so the same symbolic analysis serves
+// both. SLIM's proxy converges linearly and slowly near the optimum (measured: the bunny
+// res2's efficiency still rises after 2000 iterations); Newton's steps converge faster there.
+void assembleNewton(Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
+                    double a, Eigen::VectorXd& b) {
+  const auto& Dref = G.Dref;
+  const auto& Aref = G.Aref;
+  double* K = P.K.valuePtr();
+  std::fill(K, K + P.K.nonZeros(), 0.0);
+  b.setZero();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig;
+  for (int f = 0; f < P.nf; ++f) {
+    const auto& D = Dref[size_t(f)];
+    double J[4];
+    jacobian(P, D, f, X, Y, a, J);
+    const double I = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3];
+    const double d = J[0] * J[3] - J[1] * J[2];
+    const double c[4] = {J[3], -J[2], -J[1], J[0]};
+    const double id2 = 1 / (d * d), id3 = id2 / d, id4 = id2 * id2;
+    Eigen::Vector4d g;
+    Eigen::Matrix4d H;
+    for (int i = 0; i < 4; ++i) {
+      g[i] = 2 * J[i] * (1 + id2) - 2 * I * id3 * c[i];
+      for (int j = 0; j < 4; ++j)
+        H(i, j) = (i == j ? 2 * (1 + id2) : 0.0) - 4 * id3 * (J[i] * c[j] + c[i] * J[j]) + 6 * I * id4 * c[i] * c[j];
+    }
+    H(0, 3) -= 2 * I * id3, H(3, 0) -= 2 * I * id3;
+    H(1, 2) += 2 * I * id3, H(2, 1) += 2 * I * id3;
+    eig.computeDirect(H);
+    Eigen::Vector4d lam = eig.eigenvalues().cwiseMax(0.0);
+    H = eig.eigenvectors() * lam.asDiagonal() * eig.eigenvectors().transpose();
+    // local unknowns (X0..X2, Y0..Y2): J = B u, B rows (D0 D1 D2 | 0), (D3 D4 D5 | 0), (0 | D0 D1 D2), (0 | D3 D4 D5)
+    double Bc[6][4] = {};
+    for (int k = 0; k < 3; ++k) {
+      Bc[k][0] = D[size_t(k)], Bc[k][1] = D[size_t(3 + k)];
+      Bc[3 + k][2] = D[size_t(k)], Bc[3 + k][3] = D[size_t(3 + k)];
+    }
+    const auto& v = P.fv[size_t(f)];
+    int col[6];
+    for (int k = 0; k < 3; ++k) col[k] = P.colX[size_t(v[size_t(k)])], col[3 + k] = P.colY[size_t(v[size_t(k)])];
+    const double Af = Aref[size_t(f)];
+    const auto& pf = P.pos[size_t(f)];
+    double HB[4][6];
+    for (int i = 0; i < 4; ++i)
+      for (int m = 0; m < 6; ++m) {
+        double acc = 0;
+        for (int j = 0; j < 4; ++j) acc += H(i, j) * Bc[m][j];
+        HB[i][m] = acc;
+      }
+    for (int l = 0; l < 6; ++l) {
+      if (col[l] < 0) continue;
+      double gl = 0;
+      for (int i = 0; i < 4; ++i) gl += Bc[l][i] * g[i];
+      b[col[l]] -= Af * gl;
+      for (int m = 0; m < 6; ++m) {
+        const int slot = pf[size_t(l * 6 + m)];
+        if (slot < 0) continue;
+        double k = 0;
+        for (int i = 0; i < 4; ++i) k += Bc[l][i] * HB[i][m];
+        K[slot] += Af * k;
+      }
+    }
+  }
+  // a tiny Tikhonov term: modes every face's clamped Hessian leaves flat stay solvable
+  double diag_max = 0;
+  for (int c = 0; c < P.n; ++c) diag_max = std::max(diag_max, std::abs(P.K.coeff(c, c)));
+  for (int c = 0; c < P.n; ++c) P.K.coeffRef(c, c) += 1e-9 * diag_max;
+}
+
+// The global system K z = b, with the symbolic analysis of the first iteration reused for
+// every later one (SLIM's proxy and Newton's Hessian share the pattern). A system whose
+// weights span too many orders of magnitude can lose positive definiteness in floating
+// point: false then.
+bool solveSystem(const Problem& P, SpdSolver& solver, bool& factored, const Eigen::VectorXd& b, Eigen::VectorXd& z,
+                 EvenLayoutResult& R) {
   double res = 0;
   try {
     if (!factored) solver.factorize(P.K);
@@ -634,10 +712,44 @@ bool solveProxy(const Problem& P, SpdSolver& solver, bool& factored, const Eigen
   }
   if (!z.allFinite() || !(res < 1e-6)) return false;
   R.solve_residual = std::max(R.solve_residual, res);
+  return true;
+}
+
+// The step (dX, dY) on the free unknowns: z - (X, Y) for SLIM's proxy (z: the positions it
+// asks for), z itself for Newton (z: the step).
+void stepFromSolution(const Problem& P, const Eigen::VectorXd& z, const std::vector<double>& X,
+                      const std::vector<double>& Y, bool z_is_step, std::vector<double>& dX, std::vector<double>& dY) {
   for (int vi = 0; vi < P.nv; ++vi) {
-    dX[size_t(vi)] = P.colX[size_t(vi)] >= 0 ? z[P.colX[size_t(vi)]] - X[size_t(vi)] : 0.0;
-    dY[size_t(vi)] = P.colY[size_t(vi)] >= 0 ? z[P.colY[size_t(vi)]] - Y[size_t(vi)] : 0.0;
+    const int cx = P.colX[size_t(vi)], cy = P.colY[size_t(vi)];
+    dX[size_t(vi)] = cx >= 0 ? z[cx] - (z_is_step ? 0.0 : X[size_t(vi)]) : 0.0;
+    dY[size_t(vi)] = cy >= 0 ? z[cy] - (z_is_step ? 0.0 : Y[size_t(vi)]) : 0.0;
   }
+}
+
+// The solver state shared by the iterations: one symbolic analysis, right-hand side, solution.
+struct GlobalSystem {
+  SpdSolver solver{Ordering::Amd};
+  bool factored = false;
+  Eigen::VectorXd b, z;
+  explicit GlobalSystem(int n) : b(n), z(n) {}
+};
+
+// One step direction (dX, dY): Newton's when asked and not failed before, else SLIM's (a
+// failed Newton solve switches to SLIM for good). False: SLIM's system could not be solved.
+bool stepDirection(Problem& P, const StageMetric& G, const std::vector<double>& X, const std::vector<double>& Y,
+                   double a, const std::vector<char>& in_barrier, bool want_newton, bool& newton_failed,
+                   GlobalSystem& S, std::vector<double>& dX, std::vector<double>& dY, EvenLayoutResult& R) {
+  bool newton = want_newton && !newton_failed;
+  if (newton) {
+    assembleNewton(P, G, X, Y, a, S.b);
+    if (solveSystem(P, S.solver, S.factored, S.b, S.z, R)) ++R.newton_iterations;
+    else newton = false, newton_failed = true;
+  }
+  if (!newton) {
+    assembleProxy(P, G, X, Y, a, in_barrier, S.b);
+    if (!solveSystem(P, S.solver, S.factored, S.b, S.z, R)) return false;
+  }
+  stepFromSolution(P, S.z, X, Y, newton, dX, dY);
   return true;
 }
 
@@ -851,9 +963,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   };
   R.energy_start = energy_of_stage();
 
-  SpdSolver solver(Ordering::Amd);
-  bool factored = false;
-  Eigen::VectorXd b(P.n), z(P.n);
+  GlobalSystem S_(P.n);
   std::vector<double> dX(size_t(P.nv)), dY(size_t(P.nv)), Xt(size_t(P.nv)), Yt(size_t(P.nv));
   // The iterate with the best efficiency is kept.
   std::vector<double> bestX = X, bestY = Y;
@@ -861,6 +971,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
   int best_it = 0;
   double E = R.energy_start;
   const int aspect_iterations = std::max(1, opt.max_iterations / 3);
+  bool newton_failed = false;
   const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
   int total_iterations = 0;
   for (double stage_beta : homotopyStages(homotopy, log_scale)) {
@@ -869,13 +980,14 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
     const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
     E = energy_of_stage();
     int small_steps = 0;
+    bool newton_phase = false;  // SLIM first (fast far from the optimum), Newton once it slows down
     for (int it = 0; it < stage_iterations; ++it) {
-      if (aspect_free && final_stage && it < aspect_iterations && std::count(in_barrier.begin(), in_barrier.end(), 0) == 0)
-        updateAspect(P, opt, X, Y, a);
+      const bool all_in_barrier = std::count(in_barrier.begin(), in_barrier.end(), 0) == 0;
+      if (aspect_free && final_stage && it < aspect_iterations && all_in_barrier) updateAspect(P, opt, X, Y, a);
       G.update(a);
       const double Eit = energy(P, G.Dref, G.Aref, X, Y, a, in_barrier);
-      assembleProxy(P, G, X, Y, a, in_barrier, b);
-      if (!solveProxy(P, solver, factored, b, z, X, Y, dX, dY, R)) {
+      if (!stepDirection(P, G, X, Y, a, in_barrier, opt.newton && all_in_barrier && newton_phase, newton_failed, S_, dX,
+                         dY, R)) {
         R.stopped_by_solver = true;
         break;
       }
@@ -892,6 +1004,7 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       const double Estage = energy_of_stage();
       const double decrease = (E - Estage) / E;
       E = Estage;
+      if (decrease < kNewtonSwitch) newton_phase = true;
       if (const double eff = layoutEfficiency(P, X, Y, a); eff > best_eff) {
         best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
         bestX = X, bestY = Y;

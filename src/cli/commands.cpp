@@ -25,6 +25,8 @@ const char* kCommonHelp =
     "  --weld EPS         also merge vertices closer than EPS (default: only identical positions)\n"
     "  --component K      map connected component K (by decreasing size; default: the largest)\n"
     "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
+    "  --cut X,Y,Z        cut a seam from the vertex nearest to this point to the nearest\n"
+    "                     boundary along the shortest edge path (repeatable)\n"
     "  --allow-external-files  let file references inside MESH (glTF URIs, mtllib, map_Kd)\n"
     "                     leave MESH's folder (default: only files inside it are read)\n"
     "  --max-faces N      refuse meshes with more than N triangles (exit 2, before reading them where\n"
@@ -33,7 +35,7 @@ const char* kCommonHelp =
     "                     refused with exit 2 before the big allocations\n"
     "  --quiet            no progress lines on stderr\n";
 
-const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--json", "--max-faces",
+const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--cut", "--json", "--max-faces",
                                              "--max-memory"};
 
 
@@ -44,6 +46,7 @@ void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
   clean.component = a.getInt("--component", -1);
   if (a.has("--component") && clean.component < 0) throw InputError("--component must be >= 0");
   for (const auto& p : a.all("--puncture")) topo.punctures.push_back(parsePoint("--puncture", p));
+  for (const auto& p : a.all("--cut")) topo.cuts.push_back(parsePoint("--cut", p));
 }
 
 // The -o path of map and quad: required, .obj or .ply, writable; and the --json path.
@@ -71,8 +74,13 @@ MapRequest mapRequest(const Args& a, const std::string& input) {
   MapRequest req;
   req.input = input;
   readCommon(a, req.clean, req.topology);
-  req.map.outer = a.getInt("--outer", 0);
-  req.map.inner = a.getInt("--inner", 1);
+  if (a.get("--outer") == "far") {
+    if (a.has("--inner")) throw InputError("--outer far makes gamma_1 too: give no --inner");
+    req.topology.far_poles = true;
+  } else {
+    req.map.outer = a.getInt("--outer", 0);
+    req.map.inner = a.getInt("--inner", 1);
+  }
   req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
   req.read.allow_external_files = a.has("--allow-external-files");
   req.read.max_faces = maxFacesFlag(a);

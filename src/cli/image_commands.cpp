@@ -32,8 +32,8 @@ namespace {
 
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
-                                            "--puncture", "--ordering", "--texture", "--threads", "--surface",
-                                            "--quads", "--level", "--layout", "--layout-coarse", "--max-faces",
+                                            "--puncture", "--cut", "--ordering", "--texture", "--threads", "--surface",
+                                            "--quads", "--level", "--layout", "--layout-coarse", "--layout-iterations", "--max-faces",
                                             "--max-memory"};
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
@@ -47,6 +47,9 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   if (a.get("--outer") == "auto") {
     if (a.has("--inner")) throw InputError("--outer auto chooses --inner too: give neither or both as numbers");
     req.map.choose_loops = true;
+  } else if (a.get("--outer") == "far") {
+    if (a.has("--inner")) throw InputError("--outer far makes gamma_1 too: give no --inner");
+    req.map.topology.far_poles = true;
   } else {
     req.map.map.outer = a.getInt("--outer", 0);
     req.map.map.inner = a.getInt("--inner", 1);
@@ -56,6 +59,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   applyMemoryBudget(a);
   req.map.read.max_faces = maxFacesFlag(a);
   for (const auto& p : a.all("--puncture")) req.map.topology.punctures.push_back(parsePoint("--puncture", p));
+  for (const auto& p : a.all("--cut")) req.map.topology.cuts.push_back(parsePoint("--cut", p));
   req.layout.size = a.getInt("--size", 2048);
   req.layout.square = a.has("--aspect");
   if (req.layout.square && a.get("--aspect") != "1") throw InputError("--aspect: only 1 (square) is supported");
@@ -64,6 +68,9 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.layout.even.coarse_faces = a.getInt("--layout-coarse", 50000);
   if (req.layout.even.coarse_faces != 0 && req.layout.even.coarse_faces < 500)
     throw InputError("--layout-coarse must be 0 (off) or at least 500 faces");
+  req.layout.even.max_iterations = a.getInt("--layout-iterations", req.layout.even.max_iterations);
+  if (req.layout.even.max_iterations < 1 || req.layout.even.max_iterations > 100000)
+    throw InputError("--layout-iterations must be between 1 and 100000");
   req.layout.power_of_two = power_of_two_default ? !a.has("--npot") : a.has("--pot");
   req.bake.bakes = parseBakeList(a.get("--bake", default_bakes));
   req.bake.samples = a.getInt("--samples", 4);
@@ -87,6 +94,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --layout-coarse N  meshes above 3N faces get the even layout solved on a coarse\n"
         "                  triangulation of the domain with about N faces, then read off and\n"
         "                  relaxed locally (default 50000; 0: solve on the mesh itself, slower)\n"
+        "  --layout-iterations N  SLIM iterations at most on the final metric (default 60)\n"
         "  --size N        longer image side in texels (default 2048; 16..16384)\n"
         "  --aspect 1      force a square image (default: the layout's own aspect)\n"
         "  --pot           both image sides powers of two (the longer the largest <= N)\n"
@@ -98,7 +106,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --texture FILE  base-colour image to bake from instead of the mesh's own (MTL/glTF)\n"
         "  --texture-flip-v  sample that image at (s, 1 - t) (v-down UVs)\n"
         "  --threads T     baking threads (default 2; the images do not depend on it)\n"
-        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --ordering O  as for map\n"
+        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --cut X,Y,Z --ordering O  as for map\n"
         "  --outer auto    gamma_0 and gamma_1 chosen among the 5 longest loops by the even layout's\n"
         "                  texture efficiency (one map and a small layout per pair; report: loop_choice)\n"
         "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
@@ -138,7 +146,7 @@ int cmdExport(const std::vector<std::string>& argv) {
         "  --bake LIST     color,normal (default both)\n"
         "  --layout even|conformal --size N --aspect 1 --samples S --slit-gap PX --depth 8|16\n"
         "  --texture F --texture-flip-v --outer I --inner J --weld EPS --component K\n"
-        "  --puncture X,Y,Z --ordering O --threads T   as for atlas and map\n"
+        "  --puncture X,Y,Z --cut X,Y,Z --ordering O --threads T   as for atlas and map\n"
         "  --npot          allow image sides that are not powers of two (default: powers of two)\n"
         "  --json FILE     the report (atlas report plus \"gltf\")\n");
     return 0;

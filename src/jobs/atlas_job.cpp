@@ -173,6 +173,7 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
   if (L.kind == LayoutKind::Even || !L.fallback.empty())
     j["atlas"]["even"] = {{"flipped", L.even.flipped},
                           {"iterations", L.even.iterations},
+                          {"newton_iterations", L.even.newton_iterations},
                           {"best_iteration", L.even.best_iteration},
                           {"energy", L.even.energy},
                           {"energy_start", num(L.even.energy_start)},

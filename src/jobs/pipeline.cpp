@@ -57,7 +57,10 @@ void mapSurface(const MapRequest& req, Progress& progress, MapResult& R) {
   checkMemory(req.input, "the map of " + std::to_string(M.n_faces()) + " faces",
               estimateMapBytes(double(M.n_faces())));
   SlitMapOptions map = req.map;
-  if (req.choose_loops && R.surface.topology.loops.size() >= 3) {
+  if (R.surface.topology.far_loops.size() == 2) {  // --outer far
+    map.outer = R.surface.topology.far_loops[0];
+    map.inner = R.surface.topology.far_loops[1];
+  } else if (req.choose_loops && R.surface.topology.loops.size() >= 3) {
     progress.begin("loops");
     R.loop_choice = chooseLayoutLoops(M, R.surface.topology.loops, req.map, req.probe_layout);
     map.outer = R.loop_choice.outer;

@@ -161,6 +161,21 @@ void cutAlongCycle(TriMesh& M, const std::vector<VertexHandle>& cycle) {
   buildFromSoup(soup, M);
 }
 
+// Duplicates the vertices of an open path from a boundary vertex (path.front()) to an
+// interior tip (path.back(), kept single) for the faces on its right: a seam cut that
+// lengthens the boundary loop it starts on (the loop runs along both sides of the path).
+void cutAlongOpenPath(TriMesh& M, const std::vector<VertexHandle>& path) {
+  auto right = cornersRightOfPath(M, path);
+  FaceSoup soup = toSoup(M);
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const int copy = int(soup.points.size());
+    soup.points.push_back(soup.points[size_t(path[i].idx())]);
+    if (!soup.colors.empty()) soup.colors.push_back(soup.colors[size_t(path[i].idx())]);
+    for (auto h : right[i]) soup.faces[size_t(M.face_handle(h).idx())][size_t(cornerIndex(M, h))] = copy;
+  }
+  buildFromSoup(soup, M);
+}
+
 // Edges considered by the Delaunay repair: those touching a boundary vertex.
 bool touchesBoundary(const TriMesh& M, VertexHandle a, VertexHandle b) { return M.is_boundary(a) || M.is_boundary(b); }
 
@@ -385,6 +400,80 @@ void punctureAtUserPoints(TriMesh& M, const TopologyOptions& opt, const std::str
   }
 }
 
+// 2d. --outer far: the two ends of a double sweep (a longest geodesic, approximately) are
+//     punctured whatever holes the surface has; their loops become gamma_0 and gamma_1 and
+//     every hole of the input a slit. On a surface with many small holes (plane_holes: 27
+//     windows) the two longest loops can be two windows side by side, and the rectangle
+//     between them crushes the rest; a closed surface is punctured the same way (igea).
+void punctureFarPair(TriMesh& M, const std::string& file, TopologyResult& R) {
+  auto farthest = [&](VertexHandle from) {
+    std::vector<double> dist;
+    std::vector<int> par;
+    dijkstra(M, {from}, {}, dist, par);
+    VertexHandle best;
+    double bd = -1;
+    for (auto v : M.vertices())
+      if (std::isfinite(dist[size_t(v.idx())]) && dist[size_t(v.idx())] > bd && puncturable(M, v))
+        bd = dist[size_t(v.idx())], best = v;
+    return best;
+  };
+  const VertexHandle a = farthest(VertexHandle(0));
+  if (!a.is_valid()) throw InputError(fileMessage(file, "--outer far: no interior vertex away from the boundary to puncture"));
+  const VertexHandle b = farthest(a);
+  if (!b.is_valid() || b == a) throw InputError(fileMessage(file, "--outer far: no second vertex to puncture"));
+  const Eigen::Vector3d pb = toEigen(M.point(b));
+  for (int k = 0; k < 2; ++k) {
+    VertexHandle v = a;
+    if (k == 1) {  // indices moved with the first puncture: the vertex at b's position
+      double bd = std::numeric_limits<double>::infinity();
+      for (auto w : M.vertices())
+        if (const double d = (toEigen(M.point(w)) - pb).squaredNorm(); d < bd && puncturable(M, w)) bd = d, v = w;
+      if (!v.is_valid()) throw InputError(fileMessage(file, "--outer far: no second vertex to puncture"));
+    }
+    Modification mod;
+    mod.kind = "puncture";
+    mod.position = punctureVertex(M, v);
+    mod.detail = std::string("--outer far: punctured the one-ring of a vertex at ") + (k == 0 ? "one" : "the other") +
+                 " end of a longest geodesic, " + formatPoint(mod.position) + (k == 0 ? " (gamma_0)" : " (gamma_1)");
+    R.modifications.push_back(mod);
+    R.far_poles.push_back(mod.position);
+  }
+}
+
+// 2c. Seam cuts (after the punctures, so every surface has a boundary): from the interior
+//     vertex nearest to each point, the shortest edge path through interior vertices to
+//     the boundary is cut open. The loop it reaches runs along both sides of the cut, so it
+//     stays one loop (a slit or gamma_0/gamma_1 of the map); the atlas layout can then open
+//     a crushed limb along the cut instead of squeezing it inside its attaching circle.
+void cutAtUserPoints(TriMesh& M, const TopologyOptions& opt, const std::string& file, TopologyResult& R) {
+  for (const auto& target : opt.cuts) {
+    std::vector<char> passable(M.n_vertices(), 0), is_target(M.n_vertices(), 0);
+    for (auto v : M.vertices()) (M.is_boundary(v) ? is_target : passable)[size_t(v.idx())] = 1;
+    VertexHandle best;
+    double bd = std::numeric_limits<double>::infinity();
+    for (auto v : M.vertices()) {
+      if (M.is_boundary(v) || M.valence(v) < 3) continue;
+      const double d = (toEigen(M.point(v)) - target).squaredNorm();
+      if (d < bd) { bd = d; best = v; }
+    }
+    if (!best.is_valid()) throw InputError(fileMessage(file, "no interior vertex to cut from near " + formatPoint(target)));
+    std::vector<VertexHandle> path = shortestPath(M, {best}, is_target, passable);
+    if (path.size() < 2) throw InputError(fileMessage(file, "no path to the boundary to cut along from " + formatPoint(target)));
+    if (path.front() == best) std::reverse(path.begin(), path.end());
+    double len = 0;
+    for (size_t i = 0; i + 1 < path.size(); ++i) len += (M.point(path[i + 1]) - M.point(path[i])).norm();
+    Modification mod;
+    mod.kind = "seam_cut";
+    mod.position = toEigen(M.point(best));
+    std::ostringstream ss;
+    ss << "cut a seam of " << path.size() - 1 << " edges (length " << len << ") from " << formatPoint(mod.position)
+       << " to the boundary";
+    mod.detail = ss.str();
+    cutAlongOpenPath(M, path);
+    R.modifications.push_back(mod);
+  }
+}
+
 // 2b. Automatic punctures up to two boundary loops: a disk at the vertex farthest from its
 //     boundary along the surface, a closed surface at the two ends of a double sweep.
 void punctureUpToTwoLoops(TriMesh& M, const std::string& file, TopologyResult& R) {
@@ -510,12 +599,19 @@ TopologyResult prepareTopology(TriMesh& M, const TopologyOptions& opt, const std
   if (R.genus_in < 0) throw InternalError(fileMessage(file, "negative genus after cleaning"));
   cutHandles(M, file, R);                                  // 1.
   punctureAtUserPoints(M, opt, file, R);                   // 2.
+  if (opt.far_poles) punctureFarPair(M, file, R);
   punctureUpToTwoLoops(M, file, R);
+  cutAtUserPoints(M, opt, file, R);
   if (boundaryLoops(M).size() < 2) throw InputError(fileMessage(file, "could not bring the mesh to two boundary loops"));
   splitSameLoopChords(M, R);                               // 3.
   splitNonDelaunayNearBoundary(M, R);                      // 4.
   R.loops = boundaryLoops(M);
   findPoles(M, R);                                         // 5.
+  for (const auto& pos : R.far_poles)
+    for (const auto& pole : R.poles)
+      if ((pole.position - pos).norm() == 0) R.far_loops.push_back(pole.loop);
+  if (opt.far_poles && (R.far_loops.size() != 2 || R.far_loops[0] == R.far_loops[1]))
+    throw InputError(fileMessage(file, "--outer far: the two punctures did not leave two loops of their own"));
   return R;
 }
 

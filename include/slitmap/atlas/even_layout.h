@@ -26,7 +26,14 @@
 // k s0 R)|^2, one sparse SPD solve of 2 unknowns per vertex minus the fixed levels, the
 // project's Cholesky with one symbolic analysis for every iteration), and a line search
 // whose step stays below 0.8 of the first triangle inversion (Smith & Schaefer 2015, §3.1)
-// and decreases E (backtracking). Every few iterations the aspect is re-chosen in closed
+// and decreases E (backtracking). Once an iteration lowers E by less than 2% and every face
+// is in the barrier, the steps become projected Newton steps instead (the exact Hessian of E,
+// each face's 4 x 4 block clamped to positive semi-definite, Teran et al. 2005; same pattern,
+// same symbolic analysis, same line search): SLIM converges fast far from the optimum and
+// slowly near it, Newton the other way round. Measured on the corpus at 1024 px: bunny res2
+// 0.447 -> 0.506, lato000 0.478 -> 0.545, ogre 0.371 -> 0.427 at the same iteration caps
+// (SLIM alone reaches 0.511 on bunny res2 only after 2000 iterations). Every few
+// iterations the aspect is re-chosen in closed
 // form: scaling U by alpha changes the normalized L2^2 to alpha P + Q / alpha (P, Q the
 // area-weighted squared lengths of the inverse Jacobian's columns), minimal at alpha =
 // sqrt(Q / P); with power_of_two the best power-of-two aspect is taken instead.
@@ -66,6 +73,7 @@ struct EvenLayoutOptions {
   double surface_scale = 5.0;  // k above
   int max_iterations = 60;
   double tolerance = 5e-4;     // stop when an iteration lowers E by less than this fraction (twice)
+  bool newton = true;          // projected Newton steps once every face is in the barrier
   bool square = false;         // aspect fixed at 1
   bool power_of_two = false;   // aspect restricted to 2^j
   double aspect = 0;           // > 0: fixed aspect (width / height)
@@ -80,6 +88,7 @@ struct EvenLayoutResult {
   double aspect = 1;                // image width / height
   std::vector<double> level;        // per loop: its V (0 for gamma_0, 1 for gamma_1)
   int iterations = 0;
+  int newton_iterations = 0;        // of those, projected Newton steps
   int best_iteration = 0;           // the iterate kept: the best texture efficiency (0: the start)
   double energy_start = 0, energy = 0;  // E above, at the conformal start and at the end
   long flipped = 0;                 // triangles with non-positive area at the end

@@ -32,7 +32,7 @@ int eulerCharacteristic(const TriMesh& mesh);
 int genus(const TriMesh& mesh);
 
 struct Modification {
-  std::string kind;         // "handle_cut", "puncture", "edge_split"
+  std::string kind;         // "handle_cut", "puncture", "seam_cut", "edge_split"
   std::string detail;       // human-readable
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // where (cut start, punctured vertex)
   long count = 1;
@@ -40,6 +40,8 @@ struct Modification {
 
 struct TopologyOptions {
   std::vector<Eigen::Vector3d> punctures;  // --puncture points (nearest vertex is used)
+  std::vector<Eigen::Vector3d> cuts;       // --cut points: a seam from each to the boundary
+  bool far_poles = false;                  // --outer far: puncture both ends of a longest geodesic
 };
 
 // A puncture: the loop it left (the link of the removed vertex) and the removed vertex's
@@ -56,6 +58,8 @@ struct TopologyResult {
   long edges_split = 0;
   std::vector<BoundaryLoop> loops;  // of the edited mesh
   std::vector<Pole> poles;          // loops that are punctures (not holes of the input)
+  std::vector<Eigen::Vector3d> far_poles;  // --outer far: the two punctured positions
+  std::vector<int> far_loops;       // --outer far: their loops (gamma_0, gamma_1 of the map)
 };
 
 // Edits mesh in place as described above. Throws InputError if it cannot.
