@@ -1,6 +1,7 @@
 #include "slitmap/atlas/even_layout.h"
 
 #include <algorithm>
+#include <chrono>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -890,11 +891,19 @@ long relaxOutliers(const Problem& P, const EvenLayoutOptions& opt, std::vector<d
 // keeps a flipped triangle (the caller then solves the mesh itself).
 bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
                   const EvenLayoutOptions& opt, EvenLayoutResult& R) {
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  EvenLayoutResult::CoarseTiming T;
+  auto t = Clock::now();
   CoarseDomain C;
   if (!coarsenDomain(M, S, loops, opt.coarse_faces, C)) return false;
+  T.coarsen = since(t);
+  t = Clock::now();
   EvenLayoutOptions co = opt;
   co.coarse_faces = 0;
   EvenLayoutResult RC = evenLayout(C.mesh, C.map, C.loops, co);
+  T.coarse_layout = since(t);
+  t = Clock::now();
   // a coarse level that flipped or never improved on its start (its solver gave up: crushed
   // beyond what it resolves) is no guide; the mesh itself is then solved
   if (RC.flipped > 0 || RC.best_iteration == 0) return false;
@@ -912,6 +921,7 @@ bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<Boundary
   R.coarse_faces = long(C.mesh.n_faces());
   R.coarse_efficiency = measureUvStretch(C.mesh, RC.uv, a, 1.0).efficiency;
   R.iterations = RC.iterations;
+  R.newton_iterations = RC.newton_iterations;
   R.best_iteration = RC.best_iteration;
   R.energy_start = RC.energy_start;
   R.energy = RC.energy;
@@ -921,16 +931,22 @@ bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<Boundary
   R.untangle_iterations = RC.untangle_iterations;
   R.solve_residual = RC.solve_residual;
   R.stopped_by_solver = RC.stopped_by_solver;
+  T.prolong = since(t);
+  t = Clock::now();
   std::vector<char> in_barrier(size_t(P.nf), 0);
   if (updateBarrier(P, X, Y, a, in_barrier) > 0) {  // local untangling first, the fold untangler if need be
     untangleLayout(P, X, Y, a, 60);
-      if (updateBarrier(P, X, Y, a, in_barrier) > 0) {
+    if (updateBarrier(P, X, Y, a, in_barrier) > 0) {
       EvenLayoutResult scratch;
       untangleStart(P, a, X, Y, scratch);
       updateBarrier(P, X, Y, a, in_barrier);
     }
   }
+  T.untangle = since(t);
+  t = Clock::now();
   R.relaxed_vertices = relaxOutliers(P, opt, X, Y, a);
+  T.relax = since(t);
+  R.coarse_timing = T;
   R.aspect = a;
   writeLayout(M, loops, P, X, Y, a, R);
   return R.flipped == 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 
 namespace slitmap {
 
@@ -23,7 +24,11 @@ struct Region {
   std::vector<double> weight; // per region face: area / total area of the region
   std::vector<int> var_vertex;
   std::vector<char> var_y;
-  std::vector<int> var_x_of, var_y_of;  // per vertex: variable index or -1 (sized nv)
+  // per vertex: variable index or -1 (sized nv; shared by the components of one region, whose
+  // variables are disjoint, so each holds the index within its own component)
+  std::shared_ptr<std::vector<int>> var_x_of, var_y_of;
+  std::vector<int> face_comp;  // per region face: its component (faces joined through free vertices)
+  int components = 0;
   std::vector<int> free_vertices;
   double typical = 1;  // median map area / surface area
 };
@@ -52,14 +57,14 @@ Region buildRegion(const FoldMesh& m, const std::vector<std::vector<int>>& vf, c
       for (int u : m.tri[size_t(f)])
         if (dist[size_t(u)] < 0) dist[size_t(u)] = dist[size_t(v)] + 1, queue.push_back(u);
   }
-  R.var_x_of.assign(size_t(nv), -1);
-  R.var_y_of.assign(size_t(nv), -1);
+  R.var_x_of = std::make_shared<std::vector<int>>(size_t(nv), -1);
+  R.var_y_of = std::make_shared<std::vector<int>>(size_t(nv), -1);
   std::vector<char> face_in(m.tri.size(), 0);
   for (int v = 0; v < nv; ++v) {
     if (dist[size_t(v)] < 0 || !(m.free_x[size_t(v)] || m.free_y[size_t(v)])) continue;
     R.free_vertices.push_back(v);
-    if (m.free_x[size_t(v)]) R.var_x_of[size_t(v)] = int(R.var_vertex.size()), R.var_vertex.push_back(v), R.var_y.push_back(0);
-    if (m.free_y[size_t(v)]) R.var_y_of[size_t(v)] = int(R.var_vertex.size()), R.var_vertex.push_back(v), R.var_y.push_back(1);
+    if (m.free_x[size_t(v)]) (*R.var_x_of)[size_t(v)] = int(R.var_vertex.size()), R.var_vertex.push_back(v), R.var_y.push_back(0);
+    if (m.free_y[size_t(v)]) (*R.var_y_of)[size_t(v)] = int(R.var_vertex.size()), R.var_vertex.push_back(v), R.var_y.push_back(1);
     for (int f : vf[size_t(v)]) face_in[size_t(f)] = 1;
   }
   for (size_t f = 0; f < m.tri.size(); ++f)
@@ -106,8 +111,48 @@ Region buildRegion(const FoldMesh& m, const std::vector<std::vector<int>>& vf, c
     if (!(c2 > 1e-12 * typical)) c2 = typical;
     R.scale.push_back(1 / std::sqrt(c2));
     R.weight.push_back(m.area[size_t(f)] / total);
+    R.face_comp.push_back(id);
   }
+  R.components = int(comp_det.size());
   return R;
+}
+
+// The region's components as regions of their own. They share no free vertex, so the
+// functional is a sum over them; solved one by one, each converges in its own few
+// iterations instead of all of them waiting for the slowest (measured: 403 scattered folds
+// of a prolonged 1M-triangle layout, one region of 14882 faces, 5.6 s as one L-BFGS problem).
+// Weights are renormalized per component; variable indices become component-local in the
+// shared per-vertex arrays.
+std::vector<Region> splitComponents(const FoldMesh& m, const Region& R) {
+  std::vector<Region> out(size_t(R.components));
+  for (auto& C : out) C.var_x_of = R.var_x_of, C.var_y_of = R.var_y_of, C.typical = R.typical, C.components = 1;
+  for (size_t i = 0; i < R.faces.size(); ++i) {
+    Region& C = out[size_t(R.face_comp[i])];
+    C.faces.push_back(R.faces[i]);
+    C.scale.push_back(R.scale[i]);
+    C.weight.push_back(R.weight[i]);
+    C.face_comp.push_back(0);
+  }
+  std::vector<int> owner(R.var_vertex.size(), -1);  // per variable of R: its component
+  for (size_t i = 0; i < R.faces.size(); ++i)
+    for (int v : m.tri[size_t(R.faces[i])])
+      for (const int k : {(*R.var_x_of)[size_t(v)], (*R.var_y_of)[size_t(v)]})
+        if (k >= 0) owner[size_t(k)] = R.face_comp[i];
+  std::vector<int> local(R.var_vertex.size(), -1);
+  for (size_t k = 0; k < R.var_vertex.size(); ++k) {
+    Region& C = out[size_t(owner[k])];
+    local[k] = int(C.var_vertex.size());
+    C.var_vertex.push_back(R.var_vertex[k]);
+    C.var_y.push_back(R.var_y[k]);
+    if (C.free_vertices.empty() || C.free_vertices.back() != R.var_vertex[k]) C.free_vertices.push_back(R.var_vertex[k]);
+  }
+  for (size_t k = 0; k < R.var_vertex.size(); ++k) (R.var_y[k] ? *R.var_y_of : *R.var_x_of)[size_t(R.var_vertex[k])] = local[k];
+  for (auto& C : out) {
+    double total = 0;
+    for (double w : C.weight) total += w;
+    for (double& w : C.weight) w /= total;
+  }
+  return out;
 }
 
 // Jacobian of region face i relative to its reference, and the corner coordinates.
@@ -161,8 +206,8 @@ double winslow(const FoldMesh& m, const Region& R, const std::vector<double>& X,
     const double s = R.scale[i];
     for (int c = 0; c < 3; ++c) {
       const int v = m.tri[size_t(f)][size_t(c)];
-      if (const int k = R.var_x_of[size_t(v)]; k >= 0) (*grad)[size_t(k)] += s * (G[0] * D[size_t(c)] + G[1] * D[size_t(3 + c)]);
-      if (const int k = R.var_y_of[size_t(v)]; k >= 0) (*grad)[size_t(k)] += s * (G[2] * D[size_t(c)] + G[3] * D[size_t(3 + c)]);
+      if (const int k = (*R.var_x_of)[size_t(v)]; k >= 0) (*grad)[size_t(k)] += s * (G[0] * D[size_t(c)] + G[1] * D[size_t(3 + c)]);
+      if (const int k = (*R.var_y_of)[size_t(v)]; k >= 0) (*grad)[size_t(k)] += s * (G[2] * D[size_t(c)] + G[3] * D[size_t(3 + c)]);
     }
   }
   return E;
@@ -333,6 +378,47 @@ double foldDet(const FoldMesh& m, int f, const std::vector<double>& X, const std
   return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
 }
 
+// One region: folds first, then slivers (relative to the reference size); a result with more
+// of them than before is undone. Returns the L-BFGS iterations.
+long untangleRegion(const FoldMesh& m, const std::vector<std::vector<int>>& vf, const Region& R, std::vector<double>& X,
+                    std::vector<double>& Y, const UntangleOptions& opt) {
+  long its = 0;
+  const std::vector<double> saved = getVars(R, X, Y);
+  // folds first, then slivers (relative to the reference size)
+  auto folds = [&] {
+    long n = 0;
+    for (size_t i = 0; i < R.faces.size(); ++i) {
+      double J[4];
+      refJacobian(m, R, i, X, Y, J);
+      const double d = J[0] * J[3] - J[1] * J[2];
+      n += d > 0 ? (d < kSliver ? 1 : 0) : long(R.faces.size()) + 1;
+    }
+    return n;
+  };
+  const long before = folds();
+  // Vertices collapsed onto one point (every face around them of no area) first get the
+  // average of their neighbours: at J = 0 the functional has no gradient to follow.
+  std::vector<int> collapsed;
+  for (int v : R.free_vertices) {
+    bool all = true;
+    for (int f : vf[size_t(v)]) all = all && std::abs(0.5 * foldDet(m, f, X, Y)) <= 1e-12 * R.typical * m.area[size_t(f)];
+    if (all) collapsed.push_back(v);
+  }
+  if (!collapsed.empty()) tutte(m, vf, collapsed, X, Y, 2000);
+  its += solveRegion(m, R, X, Y, opt);
+  long after = folds();
+  if (after > 0) {  // again from the neighbourhood's Tutte embedding
+    const std::vector<double> first = getVars(R, X, Y);
+    tutte(m, vf, R.free_vertices, X, Y, 5000);
+    its += solveRegion(m, R, X, Y, opt);
+    const long second = folds();
+    if (second > after) setVars(R, first, X, Y);
+    else after = second;
+  }
+  if (after > before) setVars(R, saved, X, Y);
+  return its;
+}
+
 UntangleResult untangleFolds2D(const FoldMesh& m, std::vector<double>& X, std::vector<double>& Y,
                                const UntangleOptions& opt) {
   UntangleResult res;
@@ -344,41 +430,9 @@ UntangleResult untangleFolds2D(const FoldMesh& m, std::vector<double>& X, std::v
   if (bad.empty()) return res;
   for (int rings = std::max(1, opt.first_rings); !bad.empty() && rings <= opt.max_rings; rings *= 2) {
     ++res.rounds;
-    const Region R = buildRegion(m, vf, bad, rings, X, Y);
-    res.region_faces = long(R.faces.size());
-    const std::vector<double> saved = getVars(R, X, Y);
-    // folds first, then slivers (relative to the reference size)
-    auto folds = [&] {
-      long n = 0;
-      for (size_t i = 0; i < R.faces.size(); ++i) {
-        double J[4];
-        refJacobian(m, R, i, X, Y, J);
-        const double d = J[0] * J[3] - J[1] * J[2];
-        n += d > 0 ? (d < kSliver ? 1 : 0) : long(R.faces.size()) + 1;
-      }
-      return n;
-    };
-    const long before = folds();
-    // Vertices collapsed onto one point (every face around them of no area) first get the
-    // average of their neighbours: at J = 0 the functional has no gradient to follow.
-    std::vector<int> collapsed;
-    for (int v : R.free_vertices) {
-      bool all = true;
-      for (int f : vf[size_t(v)]) all = all && std::abs(0.5 * foldDet(m, f, X, Y)) <= 1e-12 * R.typical * m.area[size_t(f)];
-      if (all) collapsed.push_back(v);
-    }
-    if (!collapsed.empty()) tutte(m, vf, collapsed, X, Y, 2000);
-    res.lbfgs_iterations += solveRegion(m, R, X, Y, opt);
-    long after = folds();
-    if (after > 0) {  // again from the neighbourhood's Tutte embedding
-      const std::vector<double> first = getVars(R, X, Y);
-      tutte(m, vf, R.free_vertices, X, Y, 5000);
-      res.lbfgs_iterations += solveRegion(m, R, X, Y, opt);
-      const long second = folds();
-      if (second > after) setVars(R, first, X, Y);
-      else after = second;
-    }
-    if (after > before) setVars(R, saved, X, Y);
+    const Region whole = buildRegion(m, vf, bad, rings, X, Y);
+    res.region_faces = long(whole.faces.size());
+    for (const Region& R : splitComponents(m, whole)) res.lbfgs_iterations += untangleRegion(m, vf, R, X, Y, opt);
     bad = badFaces(m, vf, X, Y, &folds_now);
   }
   res.folds_after = folds_now;

@@ -187,6 +187,11 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                           {"coarse_faces", L.even.coarse_faces},
                           {"coarse_efficiency", L.even.coarse_efficiency},
                           {"relaxed_vertices", L.even.relaxed_vertices}};
+  if ((L.kind == LayoutKind::Even || !L.fallback.empty()) && L.even.coarse_faces > 0) {
+    const auto& T = L.even.coarse_timing;
+    j["atlas"]["even"]["coarse_timing_s"] = {{"coarsen", T.coarsen}, {"coarse_layout", T.coarse_layout}, {"prolong", T.prolong},
+                                            {"untangle", T.untangle}, {"relax", T.relax}};
+  }
   return j;
 }
 

@@ -102,6 +102,9 @@ struct EvenLayoutResult {
                                     // iterations, energies and start counts are then the coarse level's)
   long relaxed_vertices = 0;        // vertices relaxed locally after the coarse level
   double coarse_efficiency = 0;     // texture efficiency of the coarse level's own layout
+  struct CoarseTiming {             // seconds per step of the coarse-to-fine path
+    double coarsen = 0, coarse_layout = 0, prolong = 0, untangle = 0, relax = 0;
+  } coarse_timing;
 };
 
 // Requires map to be the parallel slit map of mesh with loops = the mesh's boundary loops.
