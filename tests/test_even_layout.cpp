@@ -263,6 +263,61 @@ TEST(EvenLayout, OuterAutoTakesTheBestProbedPair) {
   EXPECT_FALSE(fs::exists(dir / "b"));
 }
 
+TEST(EvenLayout, CutsOpenAClosedFingerAndKeepOnlySeamsThatHelp) {
+  // A ball with a long closed finger (the unit sphere, its cap z > 0.5 stretched 10x along z
+  // and thinned to 0.35), punctured on the ball's equator: the finger can only be laid out
+  // inside its attaching circle. --cuts 2: the first seam runs from the finger's tip and
+  // is kept (the efficiency rises well above 1%); every trial is kept exactly when it beats
+  // the layout before it by 1%; the written atlas is the best kept one, flip-free.
+  auto dir = tempDir("even_cuts");
+  SourceMesh s = meshSphere(1.0, 5);
+  for (auto& p : s.positions) {
+    if (p.z() > 0.5) {
+      p = Eigen::Vector3d(0.35 * p.x(), 0.35 * p.y(), 0.5 + 10 * (p.z() - 0.5));
+    } else if (p.z() > 0.2) {
+      const double k = 0.35 + (0.5 - p.z()) / 0.3 * 0.65;
+      p.x() *= k, p.y() *= k;
+    }
+  }
+  const std::string mesh = (dir / "finger.obj").string();
+  writeSourceObj(mesh, s);
+  AtlasRequest req = request(mesh, (dir / "a").string(), LayoutKind::Even);
+  req.map.topology.punctures = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0)};
+  req.auto_cuts = 2;
+  Progress quiet(true);
+  const AtlasResult R = runAtlas(req, quiet);
+  ASSERT_FALSE(R.seam_trials.empty());
+  EXPECT_LE(R.seam_trials.size(), 2u);
+  EXPECT_TRUE(R.seam_trials[0].kept);
+  EXPECT_GT(R.seam_trials[0].from.z(), 5.0);  // the finger's tip
+  double current = R.efficiency_without_cuts;
+  long kept = 0;
+  for (const auto& t : R.seam_trials) {
+    EXPECT_EQ(t.kept, t.efficiency > 1.01 * current);
+    if (t.kept) current = t.efficiency, ++kept;
+  }
+  std::printf("finger: efficiency without seams %.4f, with %ld kept %.4f\n", R.efficiency_without_cuts, kept, current);
+  EXPECT_GT(current, R.efficiency_without_cuts + 0.05);
+  EXPECT_NEAR(R.layout.stretch.efficiency, current, 1e-12);
+  long seams = 0;
+  for (const auto& m : R.map.surface.topology.modifications) seams += m.kind == "seam_cut";
+  EXPECT_EQ(seams, kept);
+  // independently, from the written atlas.obj
+  const SourceMesh w = readMesh((dir / "a" / "atlas.obj").string());
+  std::vector<std::array<Eigen::Vector2d, 3>> uv(w.triangles.size());
+  for (size_t f = 0; f < w.triangles.size(); ++f)
+    for (int c = 0; c < 3; ++c) uv[f][size_t(c)] = w.corner_uv[f][size_t(c)].cast<double>();
+  const Measured me = measure(w.positions, w.triangles, uv, R.layout.width, R.layout.height);
+  EXPECT_EQ(me.flipped, 0);
+  EXPECT_NEAR(me.efficiency, current, 0.02);
+  RunResult bad = runCli("run " + mesh + " -o " + (dir / "r").string() + " --cuts 1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--cuts"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "r"));
+  EXPECT_EQ(runCli("atlas " + mesh + " -o " + (dir / "c").string() + " --cuts 1 --layout conformal").exit_code, 2);
+  EXPECT_EQ(runCli("atlas " + mesh + " -o " + (dir / "c").string() + " --cuts 17").exit_code, 2);
+}
+
 TEST(EvenLayout, BadLayoutIsExit2WithNoOutput) {
   auto dir = tempDir("even_bad");
   const std::string sample = std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj";

@@ -954,50 +954,50 @@ bool coarseToFine(const TriMesh& M, const SlitMap& S, const std::vector<Boundary
 
 }  // namespace
 
-EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
-                            const EvenLayoutOptions& opt) {
-  if (!(opt.surface_scale > 0)) throw InputError("even layout: surface scale must be positive");
-  EvenLayoutResult R;
-  if (opt.coarse_faces > 0 && long(M.n_faces()) > 3 * opt.coarse_faces && coarseToFine(M, S, loops, opt, R)) return R;
-  R = EvenLayoutResult{};
-  Problem P(M);
-  setup(P, S, loops);
+// An iterate of the layout: positions, aspect, faces in the barrier.
+struct LayoutState {
+  std::vector<double> X, Y;
+  double a = 1;
+  std::vector<char> in_barrier;
+};
 
-  double a = startAspect(opt, S.log_rho);
-  const bool aspect_free = !opt.square && !(opt.aspect > 0);
-  std::vector<double> X(size_t(P.nv), 0), Y(size_t(P.nv), 0);
-  conformalStart(P, S, loops, a, X, Y);
-  std::vector<char> in_barrier(size_t(P.nf), 0);
-  R.barrier_excluded_start = updateBarrier(P, X, Y, a, in_barrier);
-  untangleStart(P, a, X, Y, R);
-  updateBarrier(P, X, Y, a, in_barrier);
-  const std::vector<double> log_scale = startLogScale(P, X, Y, a);
-  StageMetric G(P, log_scale, opt.surface_scale);
+// The outcome of one solve: the iterate with the best efficiency.
+struct SolveOutcome {
+  LayoutState best;
+  double efficiency = 0, energy = 0;
+  int best_iteration = 0;
+  bool hit_cap = false;  // the final stage used every iteration it had
+};
+
+// The iterations from `start`, along the homotopy's stages or on the final metric alone
+// (header: SLIM, then Newton once SLIM slows down; aspect re-chosen during the first third).
+SolveOutcome solveLayout(Problem& P, StageMetric& G, const EvenLayoutOptions& opt, bool homotopy,
+                         const std::vector<double>& log_scale, LayoutState st, int& total_iterations,
+                         EvenLayoutResult& R) {
+  auto& X = st.X;
+  auto& Y = st.Y;
+  auto& in_barrier = st.in_barrier;
+  double& a = st.a;
   auto energy_of_stage = [&] {
     G.update(a);
     return energy(P, G.Dref, G.Aref, X, Y, a, in_barrier);
   };
-  R.energy_start = energy_of_stage();
-
+  const bool aspect_free = !opt.square && !(opt.aspect > 0);
   GlobalSystem S_(P.n);
   std::vector<double> dX(size_t(P.nv)), dY(size_t(P.nv)), Xt(size_t(P.nv)), Yt(size_t(P.nv));
-  // The iterate with the best efficiency is kept.
-  std::vector<double> bestX = X, bestY = Y;
-  double best_eff = layoutEfficiency(P, X, Y, a), best_a = a, best_E = 0;
-  int best_it = 0;
-  double E = R.energy_start;
+  SolveOutcome out;
+  out.best = st;
+  out.efficiency = layoutEfficiency(P, X, Y, a);
   const int aspect_iterations = std::max(1, opt.max_iterations / 3);
   bool newton_failed = false;
-  const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
-  int total_iterations = 0;
   for (double stage_beta : homotopyStages(homotopy, log_scale)) {
     G.beta = stage_beta;
     const bool final_stage = G.beta == 1.0;
     const int stage_iterations = final_stage ? opt.max_iterations : kStageIterations;
-    E = energy_of_stage();
-    int small_steps = 0;
+    double E = energy_of_stage();
+    int small_steps = 0, it = 0;
     bool newton_phase = false;  // SLIM first (fast far from the optimum), Newton once it slows down
-    for (int it = 0; it < stage_iterations; ++it) {
+    for (; it < stage_iterations; ++it) {
       const bool all_in_barrier = std::count(in_barrier.begin(), in_barrier.end(), 0) == 0;
       if (aspect_free && final_stage && it < aspect_iterations && all_in_barrier) updateAspect(P, opt, X, Y, a);
       G.update(a);
@@ -1021,9 +1021,9 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
       const double decrease = (E - Estage) / E;
       E = Estage;
       if (decrease < kNewtonSwitch) newton_phase = true;
-      if (const double eff = layoutEfficiency(P, X, Y, a); eff > best_eff) {
-        best_eff = eff, best_a = a, best_E = E, best_it = total_iterations;
-        bestX = X, bestY = Y;
+      if (const double eff = layoutEfficiency(P, X, Y, a); eff > out.efficiency) {
+        out.efficiency = eff, out.energy = E, out.best_iteration = total_iterations;
+        out.best = st;
       }
       if ((!final_stage || it >= aspect_iterations) && decrease < opt.tolerance) {
         if (++small_steps >= 2) break;
@@ -1031,12 +1031,48 @@ EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vecto
         small_steps = 0;
       }
     }
+    if (final_stage) out.hit_cap = it == stage_iterations;
   }
-  if (best_it > 0) X.swap(bestX), Y.swap(bestY), a = best_a, E = best_E;
-  R.best_iteration = best_it;
-  R.energy = E;
-  R.aspect = a;
-  writeLayout(M, loops, P, X, Y, a, R);
+  return out;
+}
+
+EvenLayoutResult evenLayout(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                            const EvenLayoutOptions& opt) {
+  if (!(opt.surface_scale > 0)) throw InputError("even layout: surface scale must be positive");
+  EvenLayoutResult R;
+  if (opt.coarse_faces > 0 && long(M.n_faces()) > 3 * opt.coarse_faces && coarseToFine(M, S, loops, opt, R)) return R;
+  R = EvenLayoutResult{};
+  Problem P(M);
+  setup(P, S, loops);
+
+  LayoutState st;
+  st.a = startAspect(opt, S.log_rho);
+  st.X.assign(size_t(P.nv), 0), st.Y.assign(size_t(P.nv), 0);
+  conformalStart(P, S, loops, st.a, st.X, st.Y);
+  st.in_barrier.assign(size_t(P.nf), 0);
+  R.barrier_excluded_start = updateBarrier(P, st.X, st.Y, st.a, st.in_barrier);
+  untangleStart(P, st.a, st.X, st.Y, R);
+  updateBarrier(P, st.X, st.Y, st.a, st.in_barrier);
+  const std::vector<double> log_scale = startLogScale(P, st.X, st.Y, st.a);
+  StageMetric G(P, log_scale, opt.surface_scale);
+  G.update(st.a);
+  R.energy_start = energy(P, G.Dref, G.Aref, st.X, st.Y, st.a, st.in_barrier);
+
+  // Crushed starts go along the homotopy. A start below the threshold that still uses every
+  // iteration of the final metric was crushed too (measured: ogre with two arm seams, start
+  // energy 3.8e8, efficiency 0.09 after 60 iterations): it is solved again along the
+  // homotopy, and the better of the two kept.
+  const bool homotopy = R.energy_start > kHomotopyEnergy || R.barrier_excluded_start > 0;
+  int total_iterations = 0;
+  SolveOutcome out = solveLayout(P, G, opt, homotopy, log_scale, st, total_iterations, R);
+  if (!homotopy && out.hit_cap && !R.stopped_by_solver) {
+    SolveOutcome again = solveLayout(P, G, opt, true, log_scale, st, total_iterations, R);
+    if (again.efficiency > out.efficiency) out = std::move(again);
+  }
+  R.best_iteration = out.best_iteration;
+  R.energy = out.best_iteration > 0 ? out.energy : R.energy_start;
+  R.aspect = out.best.a;
+  writeLayout(M, loops, P, out.best.X, out.best.Y, out.best.a, R);
   return R;
 }
 

@@ -32,7 +32,7 @@ namespace {
 
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
-                                            "--puncture", "--cut", "--ordering", "--texture", "--threads", "--surface",
+                                            "--puncture", "--cut", "--cuts", "--ordering", "--texture", "--threads", "--surface",
                                             "--quads", "--level", "--layout", "--layout-coarse", "--layout-iterations", "--max-faces",
                                             "--max-memory"};
 
@@ -68,6 +68,9 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.layout.even.coarse_faces = a.getInt("--layout-coarse", 50000);
   if (req.layout.even.coarse_faces != 0 && req.layout.even.coarse_faces < 500)
     throw InputError("--layout-coarse must be 0 (off) or at least 500 faces");
+  req.auto_cuts = a.getInt("--cuts", 0);
+  if (req.auto_cuts < 0 || req.auto_cuts > 16) throw InputError("--cuts must be between 0 and 16");
+  if (req.auto_cuts > 0 && req.layout.layout != LayoutKind::Even) throw InputError("--cuts needs --layout even");
   req.layout.even.max_iterations = a.getInt("--layout-iterations", req.layout.even.max_iterations);
   if (req.layout.even.max_iterations < 1 || req.layout.even.max_iterations > 100000)
     throw InputError("--layout-iterations must be between 1 and 100000");
@@ -94,7 +97,10 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --layout-coarse N  meshes above 3N faces get the even layout solved on a coarse\n"
         "                  triangulation of the domain with about N faces, then read off and\n"
         "                  relaxed locally (default 50000; 0: solve on the mesh itself, slower)\n"
-        "  --layout-iterations N  SLIM iterations at most on the final metric (default 60)\n"
+        "  --layout-iterations N  iterations at most on the final metric (default 60)\n"
+        "  --cuts N        up to N seams, each from the vertex farthest from the boundary to the\n"
+        "                  boundary, kept while each raises the texture efficiency by > 1%%\n"
+        "                  (default 0; for closed limbs, fingers, ears; not with quads/cages)\n"
         "  --size N        longer image side in texels (default 2048; 16..16384)\n"
         "  --aspect 1      force a square image (default: the layout's own aspect)\n"
         "  --pot           both image sides powers of two (the longer the largest <= N)\n"
@@ -154,6 +160,8 @@ int cmdExport(const std::vector<std::string>& argv) {
   ExportRequest req;
   readAtlasFlags(a, req.atlas, "color,normal", true);
   req.surface = a.get("--surface", "original");
+  if (req.atlas.auto_cuts > 0 && req.surface != "original")
+    throw InputError("--cuts opens seams in the surface the quads and the cage are built on: use it with --surface original");
   req.quads = a.getLong("--quads", 2000);
   req.level = a.getInt("--level", 3);
   req.output = a.has("-o") ? a.get("-o") : a.get("--output");
@@ -182,6 +190,8 @@ int cmdRun(const std::vector<std::string>& argv) {
   }
   AtlasRequest req;
   readAtlasFlags(a, req, "color,normal", true);
+  if (req.auto_cuts > 0)
+    throw InputError("--cuts opens seams in the surface the quads and the cage are built on: use atlas or export");
   nlohmann::json lim_quad_json;
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   req.out_dir = (std::filesystem::path(out) / "atlas").string();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <future>
+#include <limits>
 
 #include "slitmap/util/error.h"
 #include "slitmap/util/atomic_file.h"
@@ -19,6 +20,57 @@ namespace {
 
 std::string imageFile(const std::string& bake) {
   return bake == "position" || bake == "scale" ? bake + ".exr" : bake + ".png";
+}
+
+// The loop of `to` that holds the first vertex of loop k of `from` (the same position).
+int sameLoop(const PreparedSurface& from, int k, const PreparedSurface& to) {
+  const Eigen::Vector3d p = toEigen(from.clean.mesh.point(from.topology.loops[size_t(k)].vertices.front()));
+  int best = 0;
+  double bd = std::numeric_limits<double>::infinity();
+  for (size_t l = 0; l < to.topology.loops.size(); ++l)
+    for (auto v : to.topology.loops[l].vertices)
+      if (const double d = (toEigen(to.clean.mesh.point(v)) - p).squaredNorm(); d < bd) bd = d, best = int(l);
+  return best;
+}
+
+// --cuts N (after Gu, Gortler, Hoppe 2002, "Geometry images", section 3.2: grow the cut where
+// the parameterization is worst, keep the cut while it helps): a limb that ends away from
+// every hole (a closed finger, leg or ear) can only be laid out inside its attaching circle,
+// squeezed; a seam along it lets the even layout open it. Each round cuts the shortest path
+// from the vertex farthest from the boundary (earlier seams included) to the boundary, maps
+// and lays out again, and keeps the seam if the efficiency rises by more than 1%; the first
+// seam that does not ends the search. Measured on ogre (one leg and two arms closed): 0.427
+// -> 0.466 -> 0.487 with seams at a foot and both hands.
+void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, AtlasResult& R) {
+  R.efficiency_without_cuts = R.layout.stretch.efficiency;
+  for (int k = 0; k < req.auto_cuts; ++k) {
+    progress.begin("seams");
+    SeamTrial trial;
+    trial.from = farthestFromBoundary(R.map.surface.clean.mesh);
+    MapRequest next = mreq;
+    next.choose_loops = false;
+    next.topology.cuts.push_back(trial.from);
+    Progress quiet(true);
+    MapResult map;
+    AtlasLayout layout;
+    try {
+      prepareSurface(next.input, next.clean, next.topology, quiet, map.surface, next.read);
+      // gamma_0 and gamma_1 stay the same holes (a seam lengthens a loop and can reorder them)
+      next.map.outer = sameLoop(R.map.surface, R.map.map.outer, map.surface);
+      next.map.inner = sameLoop(R.map.surface, R.map.map.inner, map.surface);
+      mapSurface(next, quiet, map);
+      layout = layoutAtlas(map.surface.clean.mesh, map.map, map.surface.topology.loops, req.layout);
+      trial.efficiency = layout.kind == LayoutKind::Even ? layout.stretch.efficiency : 0;
+    } catch (const InputError&) {
+      trial.efficiency = 0;  // the seam's loop order or map failed: not kept
+    }
+    trial.kept = trial.efficiency > 1.01 * R.layout.stretch.efficiency;
+    R.seam_trials.push_back(trial);
+    if (!trial.kept) break;
+    mreq = next;
+    R.map = std::move(map);
+    R.layout = std::move(layout);
+  }
 }
 
 }  // namespace
@@ -94,10 +146,12 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
     progress.begin("layout");
     R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
   }
+  if (req.auto_cuts > 0 && req.layout.layout == LayoutKind::Even) addSeams(req, mreq, progress, R);
   progress.begin("bake");
-  MeshEvaluator eval(M, R.layout, texture.empty() ? nullptr : &texture);
+  const TriMesh& Mb = R.map.surface.clean.mesh;  // with the seams kept
+  MeshEvaluator eval(Mb, R.layout, texture.empty() ? nullptr : &texture);
   R.color_source = eval.colorSource();
-  R.bake = bakeAtlas(M, R.layout, eval, req.bake);
+  R.bake = bakeAtlas(Mb, R.layout, eval, req.bake);
   R.vertex_normals = eval.vertexNormals();
   R.vertex_tangents = eval.vertexTangents();
   R.texture = std::move(texture);  // kept for bakes of derived surfaces
@@ -170,6 +224,14 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"texture", R.texture_used},
                 {"files", R.files}};
   if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
+  if (!R.seam_trials.empty()) {
+    nlohmann::json trials = nlohmann::json::array();
+    for (const auto& t : R.seam_trials)
+      trials.push_back({{"from", {t.from.x(), t.from.y(), t.from.z()}}, {"efficiency", t.efficiency}, {"kept", t.kept}});
+    j["atlas"]["seams"] = {{"by", "vertex farthest from the boundary, kept if the efficiency rises by > 1%"},
+                           {"efficiency_without", R.efficiency_without_cuts},
+                           {"trials", trials}};
+  }
   if (L.kind == LayoutKind::Even || !L.fallback.empty())
     j["atlas"]["even"] = {{"flipped", L.even.flipped},
                           {"iterations", L.even.iterations},

@@ -292,6 +292,20 @@ int genus(const TriMesh& M) {
   return (2 - eulerCharacteristic(M) - b) / 2;
 }
 
+Eigen::Vector3d farthestFromBoundary(const TriMesh& M) {
+  std::vector<VertexHandle> sources;
+  for (auto v : M.vertices())
+    if (M.is_boundary(v)) sources.push_back(v);
+  if (sources.empty()) throw InternalError("farthestFromBoundary: the mesh has no boundary");
+  std::vector<double> dist;
+  std::vector<int> par;
+  dijkstra(M, sources, {}, dist, par);
+  int best = -1;
+  for (int v = 0; v < int(dist.size()); ++v)
+    if (std::isfinite(dist[size_t(v)]) && (best < 0 || dist[size_t(v)] > dist[size_t(best)])) best = v;
+  return toEigen(M.point(VertexHandle(best)));
+}
+
 std::vector<std::vector<HalfedgeHandle>> cornersRightOfPath(const TriMesh& M, const std::vector<VertexHandle>& path) {
   const bool closed = path.size() > 2 && path.front() == path.back();
   const size_t n = closed ? path.size() - 1 : path.size();

@@ -19,6 +19,15 @@ struct AtlasRequest {
   std::string out_dir;
   std::string texture;        // --texture: base-colour image to use instead of the mesh's own
   bool texture_flip_v = false;  // --texture-flip-v: sample it at (s, 1 - t)
+  int auto_cuts = 0;            // --cuts N: up to N seams, each kept only if the layout improves
+};
+
+// --cuts: each seam tried (from the vertex farthest from the boundary), the efficiency of
+// the layout with it, and whether it was kept.
+struct SeamTrial {
+  Eigen::Vector3d from = Eigen::Vector3d::Zero();
+  double efficiency = 0;
+  bool kept = false;
 };
 
 struct AtlasResult {
@@ -30,6 +39,8 @@ struct AtlasResult {
   std::vector<std::string> files;  // written, in order
   std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake
   Image texture;                   // the source base colour (linear), if one was sampled
+  double efficiency_without_cuts = 0;  // --cuts: the layout before any seam
+  std::vector<SeamTrial> seam_trials;  // --cuts: in the order tried
 };
 
 // Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake

@@ -70,6 +70,10 @@ TopologyResult prepareTopology(TriMesh& mesh, const TopologyOptions& options, co
 // mesh are kept (new vertices are appended). Returns the number of edges split.
 long splitEdges(TriMesh& mesh, std::vector<std::pair<int, int>> edges);
 
+// The vertex farthest from the boundary along the surface (Dijkstra on edge lengths from every
+// boundary vertex): the tip of the longest limb, where a seam cut helps the atlas most.
+Eigen::Vector3d farthestFromBoundary(const TriMesh& mesh);
+
 // Faces on the right of a directed edge path through the mesh (path[i] -> path[i+1]), as
 // seen at each path vertex: the faces swept counter-clockwise from the incoming edge (or,
 // at an end on the boundary, from the boundary) up to the outgoing edge. For a closed path
