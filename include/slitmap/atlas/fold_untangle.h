@@ -19,7 +19,10 @@
 //
 // Where: only on the r-ring neighbourhood of the folded triangles, everything outside it
 // fixed; r grows (3, 6, 12, ...) while folds remain, so the cost follows the folds, not the
-// mesh. Each vertex may be free in X, in Y, in both or in neither (a vertex that slides
+// mesh. Each connected component of that neighbourhood (faces joined through free vertices)
+// is solved on its own: the functional is a sum over them, and one L-BFGS problem over all
+// would run every component for as long as the slowest needs (measured: 403 scattered folds
+// of a prolonged 1.1M-triangle layout, 5.6 s as one problem, ~1.7 s per component). Each vertex may be free in X, in Y, in both or in neither (a vertex that slides
 // along a horizontal boundary keeps its Y). X may carry a per-corner offset (a periodic
 // chart: the corner's X is X[v] + x_offset).
 #pragma once
