@@ -53,7 +53,9 @@ trap 'rm -rf "$TMP"' EXIT
 # during the run cannot mix two versions in one table
 mkdir -p "$TMP/bin"
 cp "$SLITMAP" "$TMP/bin/slitmap"
-[ -f "$(dirname "$SLITMAP")/libslitmap_image.so" ] && cp "$(dirname "$SLITMAP")/libslitmap_image.so" "$TMP/bin/"
+for lib in libslitmap_image.so libslitmap_image_cli.so; do
+  [ -f "$(dirname "$SLITMAP")/$lib" ] && cp "$(dirname "$SLITMAP")/$lib" "$TMP/bin/"
+done
 SLITMAP="$TMP/bin/slitmap"
 MESHDIR_ABS="$(cd "$MESHDIR" 2>/dev/null && pwd || true)"
 RESULTS="$TMP/results.jsonl"

@@ -28,6 +28,9 @@ def put(target, name, data):
         os.makedirs(os.path.join(out, "info"), exist_ok=True)
         with open(os.path.join(out, "info", target + "_" + name), "wb") as f:
             f.write(bytes([info]) + (data if isinstance(data, bytes) else data.encode()))
+        # the same file with --outer far and both --cut points (flags 7: byte = format + 6 * 7)
+        with open(os.path.join(out, "info", target + "_far_cuts_" + name), "wb") as f:
+            f.write(bytes([info + 6 * 7]) + (data if isinstance(data, bytes) else data.encode()))
 
 
 # OBJ: positions, UVs, normals, a quad, a material, negative indices.
