@@ -140,6 +140,8 @@ int cmdMap(const std::vector<std::string>& argv) {
                 "                     circular: the unit disk scaled into the unit square\n"
                 "  --outer I          boundary loop index of gamma_0 (default 0, see slitmap info)\n"
                 "  --inner J          boundary loop index of gamma_1 (default 1)\n"
+                "  --outer far        puncture both ends of a longest geodesic and make them gamma_0\n"
+                "                     and gamma_1 (every hole becomes a slit; no --inner)\n"
                 "  --json FILE        the JSON report (schema in docs/cli.md)\n"
                 "  --ordering O       fill-reducing ordering: amd (default), metis, auto\n%s",
                 kCommonHelp);

@@ -115,6 +115,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --cut X,Y,Z --ordering O  as for map\n"
         "  --outer auto    gamma_0 and gamma_1 chosen among the 5 longest loops by the even layout's\n"
         "                  texture efficiency (one map and a small layout per pair; report: loop_choice)\n"
+        "  --outer far     gamma_0 and gamma_1 are punctures at both ends of a longest geodesic (as for map)\n"
         "  --allow-external-files  file references inside MESH may leave its folder (as for map)\n"
         "  --max-faces N   refuse meshes with more than N triangles (as for map)\n"
         "  --max-memory MB memory budget (as for map; default 80%% of RAM)\n"
