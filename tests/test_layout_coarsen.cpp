@@ -94,8 +94,9 @@ TEST(LayoutCoarsen, GeneratedMeshesKeepTheDomainAndProlongExactly) {
 
 TEST(LayoutCoarsen, FuzzFindings) {
   // Inputs fuzz_coarsen found (tests/fuzz/regressions/coarsen): a coarse gamma_0 chord
-  // wider than pi was unwrapped the wrong way round. Either no coarse level (start not
-  // positive enough) or an exact one.
+  // wider than pi was unwrapped the wrong way round; a collapse in a crushed region left a
+  // face with edges ~1e-12 long whose area (-4e-29) changed sign with the unit of U. Either
+  // no coarse level (start not positive enough) or an exact one.
   const auto dir = std::filesystem::path(SLITMAP_SOURCE_DIR) / "tests/fuzz/regressions/coarsen";
   int cases = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {

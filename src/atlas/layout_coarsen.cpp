@@ -17,6 +17,7 @@ constexpr int kMaxWalk = 1000;  // steps of one point location
 // corners (wrap into (-pi, pi]) is only right for faces narrower than pi; coarse faces are
 // kept below pi / 2, and a fine mesh with a face wider than that gets no coarse level.
 constexpr double kMaxSpan = M_PI / 2;
+constexpr double kCoordEps = 1e-13;  // absolute precision of domain coordinates (collapseOk)
 
 double wrap(double d) { return d - kTwoPi * std::round(d / kTwoPi); }
 
@@ -82,9 +83,13 @@ bool collapseOk(TriMesh& M, const Domain& d, const std::vector<int>& loop_size, 
     const double xb = wrap(d.x[size_t(c[1])] - xa), xc = wrap(d.x[size_t(c[2])] - xa);
     if (std::abs(xb) > kMaxSpan || std::abs(xc) > kMaxSpan || std::abs(xb - xc) > kMaxSpan) return false;
     const double yb = d.y[size_t(c[1])] - d.y[size_t(c[0])], yc = d.y[size_t(c[2])] - d.y[size_t(c[0])];
-    // non-degenerate: sin of the corner angle above 1e-10, in the domain and in 3D
+    // non-degenerate: sin of the corner angle above 1e-10, in the domain and in 3D, and the
+    // domain area above what rounding of the coordinates themselves can flip (kCoordEps: a
+    // few hundred ulps of U in [0, 2 pi) and V in [0, 1]; fuzz_coarsen found a face of a
+    // crushed region, edges ~1e-12 long, whose area -4e-29 changed sign with the unit of U)
     const double area2 = xb * yc - xc * yb;
     if (!(area2 > 0) || !(area2 * area2 > 1e-20 * (xb * xb + yb * yb) * (xc * xc + yc * yc))) return false;
+    if (!(area2 > kCoordEps * (std::abs(xb) + std::abs(xc) + std::abs(yb) + std::abs(yc)))) return false;
     const Eigen::Vector3d n_new = (p[1] - p[0]).cross(p[2] - p[0]), n_old = (q[1] - q[0]).cross(q[2] - q[0]);
     if (!(n_new.dot(n_old) > 0) || !(n_new.squaredNorm() > 1e-20 * (p[1] - p[0]).squaredNorm() * (p[2] - p[0]).squaredNorm()))
       return false;
