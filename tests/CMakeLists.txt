@@ -3,6 +3,14 @@ include(GoogleTest)
 
 set(SLITMAP_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes")
 
+# Per-test timeout: the sanitizer build (SLITMAP_FUZZ, tools/sanitize.sh) runs 5-8x slower
+# (Atlas.CorpusTexturedScansRoundTrip: 34 s in Release, 210-300 s under ASan + UBSan).
+if(SLITMAP_FUZZ)
+  set(SLITMAP_TEST_TIMEOUT 1200)
+else()
+  set(SLITMAP_TEST_TIMEOUT 300)
+endif()
+
 function(slitmap_test name)
   add_executable(${name} ${name}.cpp ${CMAKE_SOURCE_DIR}/src/cli/single_thread_env.cpp)
   target_link_libraries(${name} PRIVATE slitmap_core GTest::gtest_main TinyGLTF::TinyGLTF)
@@ -12,7 +20,7 @@ function(slitmap_test name)
     SLITMAP_CLI="$<TARGET_FILE:slitmap>"
     SLITMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} slitmap)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${SLITMAP_TEST_TIMEOUT})
 endfunction()
 
 slitmap_test(test_mesh_io)
