@@ -148,29 +148,17 @@ std::vector<VertexHandle> findHandleLoop(const TriMesh& M) {
   return best;
 }
 
-// Duplicates the vertices of the closed cycle for the faces on its right: the cut.
-void cutAlongCycle(TriMesh& M, const std::vector<VertexHandle>& cycle) {
+// Duplicates the vertices of the path for the faces on its right: the cut. Every vertex but
+// the last is doubled: for a closed cycle (last == first) that is all of them; for an open
+// path from a boundary vertex to an interior tip (a seam) the tip stays single, and the loop
+// the path starts on then runs along both sides of it.
+void cutAlongPath(TriMesh& M, const std::vector<VertexHandle>& cycle) {
   auto right = cornersRightOfPath(M, cycle);
   FaceSoup soup = toSoup(M);
   for (size_t i = 0; i + 1 < cycle.size(); ++i) {
     const int copy = int(soup.points.size());
     soup.points.push_back(soup.points[size_t(cycle[i].idx())]);
     if (!soup.colors.empty()) soup.colors.push_back(soup.colors[size_t(cycle[i].idx())]);
-    for (auto h : right[i]) soup.faces[size_t(M.face_handle(h).idx())][size_t(cornerIndex(M, h))] = copy;
-  }
-  buildFromSoup(soup, M);
-}
-
-// Duplicates the vertices of an open path from a boundary vertex (path.front()) to an
-// interior tip (path.back(), kept single) for the faces on its right: a seam cut that
-// lengthens the boundary loop it starts on (the loop runs along both sides of the path).
-void cutAlongOpenPath(TriMesh& M, const std::vector<VertexHandle>& path) {
-  auto right = cornersRightOfPath(M, path);
-  FaceSoup soup = toSoup(M);
-  for (size_t i = 0; i + 1 < path.size(); ++i) {
-    const int copy = int(soup.points.size());
-    soup.points.push_back(soup.points[size_t(path[i].idx())]);
-    if (!soup.colors.empty()) soup.colors.push_back(soup.colors[size_t(path[i].idx())]);
     for (auto h : right[i]) soup.faces[size_t(M.face_handle(h).idx())][size_t(cornerIndex(M, h))] = copy;
   }
   buildFromSoup(soup, M);
@@ -387,7 +375,7 @@ void cutHandles(TriMesh& M, const std::string& file, TopologyResult& R) {
     ss << "cut along a non-separating handle loop of " << cycle.size() - 1 << " edges (length " << len
        << ") through " << formatPoint(mod.position) << ": genus " << g << " -> " << g - 1 << ", two new boundary loops";
     mod.detail = ss.str();
-    cutAlongCycle(M, cycle);
+    cutAlongPath(M, cycle);
     const int gnew = genus(M);
     if (gnew != g - 1) throw InternalError(fileMessage(file, "handle cut did not reduce the genus"));
     R.modifications.push_back(mod);
@@ -483,7 +471,7 @@ void cutAtUserPoints(TriMesh& M, const TopologyOptions& opt, const std::string& 
     ss << "cut a seam of " << path.size() - 1 << " edges (length " << len << ") from " << formatPoint(mod.position)
        << " to the boundary";
     mod.detail = ss.str();
-    cutAlongOpenPath(M, path);
+    cutAlongPath(M, path);
     R.modifications.push_back(mod);
   }
 }
