@@ -80,7 +80,7 @@ endif()
 # ---- Libraries, one per stage (docs/architecture.md) ----
 # Each stage links only the stages below it, so a call that runs upward does not link;
 # tools/check_layers.py (a test) also refuses an upward #include.
-#   util < io < repair < map < atlas, quad < cage < jobs (core) ; image, gltf, jobs (image module)
+#   util < io < repair < map < atlas, quad < cage < displace < jobs (core) ; image, gltf, jobs (image module)
 function(slitmap_stage name)
   add_library(slitmap_${name} STATIC ${ARGN})
   set_target_properties(slitmap_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -119,9 +119,13 @@ target_link_libraries(slitmap_quad PUBLIC slitmap_map)
 slitmap_stage(cage src/cage/cage.cpp)
 target_link_libraries(slitmap_cage PUBLIC slitmap_quad slitmap_opensubdiv)
 
+# Displacement maps on the cage's limit surface, baked in the scan's atlas.
+slitmap_stage(displace src/displace/surface_distance.cpp src/displace/displacement_map.cpp)
+target_link_libraries(slitmap_displace PUBLIC slitmap_cage slitmap_atlas)
+
 # The jobs of the core: `map` as one call, the JSON reports.
-slitmap_stage(jobs src/jobs/pipeline.cpp src/jobs/report.cpp)
-target_link_libraries(slitmap_jobs PUBLIC slitmap_cage slitmap_atlas nlohmann_json::nlohmann_json)
+slitmap_stage(jobs src/jobs/pipeline.cpp src/jobs/report.cpp src/jobs/cage_job.cpp)
+target_link_libraries(slitmap_jobs PUBLIC slitmap_displace slitmap_cage slitmap_atlas nlohmann_json::nlohmann_json)
 
 # Everything up to the bakes, without OpenImageIO (its libraries cost 0.36 s per start).
 add_library(slitmap_core INTERFACE)
@@ -137,13 +141,13 @@ target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The image commands' flag parsing (CLI code), as a module the executable loads.
-add_library(slitmap_image_cli MODULE src/cli/image_commands.cpp src/cli/args.cpp)
+add_library(slitmap_image_cli MODULE src/cli/image_commands.cpp src/cli/cage_command.cpp src/cli/map_flags.cpp src/cli/args.cpp)
 target_link_libraries(slitmap_image_cli PRIVATE slitmap_image)
 target_compile_options(slitmap_image_cli PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image_cli PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} PREFIX "lib")
 
 # ---- Command-line tool (thin over the library) ----
-add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/commands.cpp src/cli/single_thread_env.cpp)
+add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/map_flags.cpp src/cli/commands.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})
 add_dependencies(slitmap slitmap_image_cli)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})

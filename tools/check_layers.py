@@ -3,7 +3,7 @@
 include only its own stage and the stages below it. Prints every upward edge and exits 1 if
 there is one. Usage: check_layers.py [REPO_ROOT]
 
-  util < io < repair < map < atlas, quad < cage < image, gltf < jobs < cli
+  util < io < repair < map < atlas, quad < cage < displace < image, gltf < jobs < cli
   (atlas and quad are siblings: neither includes the other)
 """
 import pathlib, re, sys
@@ -16,10 +16,11 @@ ALLOWED = {
     "atlas": {"util", "io", "repair", "map"},
     "quad": {"util", "io", "repair", "map"},
     "cage": {"util", "io", "repair", "map", "quad"},
+    "displace": {"util", "io", "repair", "map", "atlas", "quad", "cage"},
     "image": {"util", "io"},
     "gltf": {"util", "io"},
-    "jobs": {"util", "io", "repair", "map", "atlas", "quad", "cage", "image", "gltf"},
-    "cli": {"util", "io", "repair", "map", "atlas", "quad", "cage", "image", "gltf", "jobs"},
+    "jobs": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf"},
+    "cli": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf", "jobs"},
 }
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent)
 inc = re.compile(r'#include\s+"slitmap/([a-z]+)/[a-z_]+\.h"')

@@ -238,10 +238,11 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
   return L;
 }
 
-Eigen::Vector2d layoutUV(const TriMesh& M, const AtlasLayout& L, int face, const Eigen::Vector3d& bary) {
+Eigen::Vector2d layoutUV(const TriMesh& M, const AtlasLayout& L, int face, const Eigen::Vector3d& bary, bool with_slit_gap) {
+  const std::vector<Eigen::Vector2d>& corner = with_slit_gap ? L.uv : L.uv_exact;
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   int k = 0;
-  for (auto h : M.fh_range(M.face_handle(face))) uv += bary[k++] * L.uv_exact[size_t(h.idx())];
+  for (auto h : M.fh_range(M.face_handle(face))) uv += bary[k++] * corner[size_t(h.idx())];
   return uv;
 }
 

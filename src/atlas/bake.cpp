@@ -169,7 +169,7 @@ namespace {
 
 // The steps of bakeAtlas, in order.
 
-enum class Kind { Color, Normal, NormalObject, Position, Checker, Scale };
+enum class Kind { Color, Normal, NormalObject, Position, Checker, Scale, Displacement };
 // Colour (and the scale) average over the samples; position and normals are smooth or
 // piecewise constant and are taken once per texel, at its first covered sample: this
 // halves the cost of a colour + normal bake.
@@ -266,6 +266,7 @@ struct BandRasterizer {
                   a[2] = sp.normal_detail.dot(sp.normal_smooth);
                   break;
                 case Kind::Scale: a[0] += face_scale[size_t(f)]; break;
+                case Kind::Displacement: a[0] = sp.displacement.x(); a[1] = sp.displacement.y(); a[2] = sp.displacement.z(); break;
                 case Kind::Checker: break;  // a pattern of the image, set below
               }
             }
@@ -380,11 +381,12 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
   std::vector<Kind> kinds;
   for (const auto& b : req.bakes)
     kinds.push_back(b == "color" ? Kind::Color : b == "normal" ? Kind::Normal : b == "normal_object" ? Kind::NormalObject
-                    : b == "position" ? Kind::Position : b == "checker" ? Kind::Checker : Kind::Scale);
+                    : b == "position" ? Kind::Position : b == "checker" ? Kind::Checker
+                    : b == "displacement" ? Kind::Displacement : Kind::Scale);
   unsigned needs = 0;
   for (Kind k : kinds)
     needs |= k == Kind::Color ? kNeedColor : k == Kind::Position ? kNeedPosition : k == Kind::NormalObject ? kNeedSmoothNormal
-           : k == Kind::Normal ? kNeedFrame : 0u;
+           : k == Kind::Normal ? kNeedFrame : k == Kind::Displacement ? kNeedDisplacement : 0u;
   const unsigned sample_needs = needs & kNeedColor, texel_needs = needs & ~unsigned(kNeedColor);
 
   // Rasterize in bands of rows, one thread each (the images do not depend on the count).

@@ -167,45 +167,77 @@ CageDeviation limitDeviation(const QuadMesh& Q, const std::vector<Eigen::Vector3
   return deviationOf(Q, S, X, loc);
 }
 
-CageDeviation limitDeviationByPatches(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
-                                      const DomainLocator& loc) {
-  auto refiner = makeRefiner(Q);
+struct LimitSurface::Impl {
+  std::unique_ptr<Far::TopologyRefiner> refiner;
+  std::unique_ptr<const Far::PatchTable> patches;
+  std::unique_ptr<Far::PatchMap> map;
+  std::vector<Eigen::Vector3d> points;  // every refinement level, then the local points
+};
+
+LimitSurface::LimitSurface(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P) : impl_(std::make_unique<Impl>()) {
+  Impl& I = *impl_;
+  I.refiner = makeRefiner(Q);
   Far::PatchTableFactory::Options popt(3);
   popt.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
   popt.SetPatchPrecision<double>();
-  std::unique_ptr<const Far::PatchTable> patches(Far::PatchTableFactory::Create(*refiner, popt));
-  if (!patches) throw InternalError("OpenSubdiv could not build the patch table");
+  I.patches.reset(Far::PatchTableFactory::Create(*I.refiner, popt));
+  if (!I.patches) throw InternalError("OpenSubdiv could not build the patch table");
   // Vertices of every refinement level, then the patches' local points.
-  const int total = refiner->GetNumVerticesTotal(), local = patches->GetNumLocalPoints();
+  const int total = I.refiner->GetNumVerticesTotal(), local = I.patches->GetNumLocalPoints();
   std::vector<Point3> V(size_t(total + local));
   for (size_t i = 0; i < P.size(); ++i)
     for (int c = 0; c < 3; ++c) V[i].p[c] = P[i][c];
-  Far::PrimvarRefinerReal<double> primvar(*refiner);
+  Far::PrimvarRefinerReal<double> primvar(*I.refiner);
   Point3* src = V.data();
-  for (int level = 1; level <= refiner->GetMaxLevel(); ++level) {
-    Point3* dst = src + refiner->GetLevel(level - 1).GetNumVertices();
+  for (int level = 1; level <= I.refiner->GetMaxLevel(); ++level) {
+    Point3* dst = src + I.refiner->GetLevel(level - 1).GetNumVertices();
     primvar.Interpolate(level, src, dst);
     src = dst;
   }
   // (PatchTable::ComputeLocalPointValues reads float stencils; these are double.)
   if (local > 0) {
-    const Far::StencilTableReal<double>* lp = patches->GetLocalPointStencilTable<double>();
+    const Far::StencilTableReal<double>* lp = I.patches->GetLocalPointStencilTable<double>();
     if (!lp) throw InternalError("OpenSubdiv patch table without local point stencils");
     lp->UpdateValues(V.data(), V.data() + total);
   }
-  Far::PatchMap map(*patches);
+  I.points.resize(V.size());
+  for (size_t i = 0; i < V.size(); ++i) I.points[i] = Eigen::Vector3d(V[i].p[0], V[i].p[1], V[i].p[2]);
+  I.map = std::make_unique<Far::PatchMap>(*I.patches);
+}
+
+LimitSurface::~LimitSurface() = default;
+
+void LimitSurface::evaluate(int face, double s, double t, Eigen::Vector3d& P, Eigen::Vector3d* dPds,
+                            Eigen::Vector3d* dPdt) const {
+  const Impl& I = *impl_;
+  s = std::clamp(s, 0.0, 1.0);
+  t = std::clamp(t, 0.0, 1.0);
+  const Far::PatchTable::PatchHandle* h = I.map->FindPatch(face, s, t);
+  if (!h) throw InternalError("OpenSubdiv patch map: no patch at a limit point");
+  double wP[20], wDs[20], wDt[20];
+  I.patches->EvaluateBasis(*h, s, t, wP, wDs, wDt);
+  const Far::ConstIndexArray cvs = I.patches->GetPatchVertices(*h);
+  P.setZero();
+  if (dPds) dPds->setZero();
+  if (dPdt) dPdt->setZero();
+  for (int k = 0; k < cvs.size(); ++k) {
+    const Eigen::Vector3d& x = I.points[size_t(cvs[k])];
+    P += wP[k] * x;
+    if (dPds) *dPds += wDs[k] * x;
+    if (dPdt) *dPdt += wDt[k] * x;
+  }
+}
+
+CageDeviation limitDeviationByPatches(const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P, const TriMesh&,
+                                      const DomainLocator& loc) {
+  const LimitSurface limit(Q, P);
   Samples S = gridSamples(Q, 5, false, SampleFaces::Targets);
   std::vector<Eigen::Vector3d> X;
   X.reserve(S.tau.size());
-  double wP[20], wDs[20], wDt[20];
   for (const auto& a : S.arrays)
     for (int i = 0; i < a.numLocations; ++i) {
-      const Far::PatchTable::PatchHandle* h = map.FindPatch(a.ptexIdx, a.s[i], a.t[i]);
-      if (!h) throw InternalError("OpenSubdiv patch map: no patch at a sample");
-      patches->EvaluateBasis(*h, double(a.s[i]), double(a.t[i]), wP, wDs, wDt);
-      const Far::ConstIndexArray cvs = patches->GetPatchVertices(*h);
-      Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      for (int k = 0; k < cvs.size(); ++k) x += wP[k] * Eigen::Vector3d(V[size_t(cvs[k])].p[0], V[size_t(cvs[k])].p[1], V[size_t(cvs[k])].p[2]);
+      Eigen::Vector3d x;
+      limit.evaluate(a.ptexIdx, double(a.s[i]), double(a.t[i]), x);
       X.push_back(x);
     }
   return deviationOf(Q, S, X, loc);
@@ -302,13 +334,27 @@ Cage buildCageChoosingGrading(const TriMesh& M, const SlitMap& S, const DomainLo
   return best;
 }
 
-void writeCageObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P) {
+void writeCageObj(const std::string& path, const QuadMesh& Q, const std::vector<Eigen::Vector3d>& P,
+                  const std::vector<std::array<Eigen::Vector2d, 4>>* uv) {
+  if (uv && uv->size() != Q.quads.size()) throw InternalError("writeCageObj: one UV quadruple per face expected");
   writeAtomically(path, [&](const std::string& tmp) {
     FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw InputError(fileMessage(path, "cannot open output for writing"));
-    std::fprintf(f, "# slitmap %s Catmull-Clark cage (OpenSubdiv: CATMARK, boundary EDGE_AND_CORNER)\n", SLITMAP_VERSION);
+    std::fprintf(f, "# slitmap %s Catmull-Clark cage (OpenSubdiv: CATMARK, boundary EDGE_AND_CORNER)%s\n", SLITMAP_VERSION,
+                 uv ? ", vt = atlas UV per face corner" : "");
     for (const auto& p : P) std::fprintf(f, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
-    for (const auto& q : Q.quads) std::fprintf(f, "f %d %d %d %d\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+    if (uv)
+      for (const auto& q : *uv)
+        for (const auto& t : q) std::fprintf(f, "vt %.17g %.17g\n", t.x(), t.y());
+    for (size_t i = 0; i < Q.quads.size(); ++i) {
+      const auto& q = Q.quads[i];
+      if (!uv) {
+        std::fprintf(f, "f %d %d %d %d\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+        continue;
+      }
+      const size_t b = 4 * i + 1;
+      std::fprintf(f, "f %d/%zu %d/%zu %d/%zu %d/%zu\n", q[0] + 1, b, q[1] + 1, b + 1, q[2] + 1, b + 2, q[3] + 1, b + 3);
+    }
     const bool bad = std::ferror(f) != 0;
     std::fclose(f);
     if (bad) throw InputError(fileMessage(path, "write failed"));

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "args.h"
+#include "map_flags.h"
 #include "slitmap/util/atomic_file.h"
 #include "slitmap/util/error.h"
 #include "slitmap/io/generate.h"
@@ -14,87 +15,9 @@
 #include "slitmap/quad/quad_io.h"
 #include "slitmap/quad/quad_quality.h"
 #include "slitmap/quad/quad_remesh.h"
-#include "slitmap/cage/cage.h"
 #include "slitmap/jobs/report.h"
 
 namespace slitmap::cli {
-
-namespace {
-
-const char* kCommonHelp =
-    "  --weld EPS         also merge vertices closer than EPS (default: only identical positions)\n"
-    "  --component K      map connected component K (by decreasing size; default: the largest)\n"
-    "  --puncture X,Y,Z   puncture at the vertex nearest to this point (repeatable)\n"
-    "  --cut X,Y,Z        cut a seam from the vertex nearest to this point to the nearest\n"
-    "                     boundary along the shortest edge path (repeatable)\n"
-    "  --allow-external-files  let file references inside MESH (glTF URIs, mtllib, map_Kd)\n"
-    "                     leave MESH's folder (default: only files inside it are read)\n"
-    "  --max-faces N      refuse meshes with more than N triangles (exit 2, before reading them where\n"
-    "                     the file states its count)\n"
-    "  --max-memory MB    memory budget (default 80% of RAM): work estimated to need more is\n"
-    "                     refused with exit 2 before the big allocations\n"
-    "  --quiet            no progress lines on stderr\n";
-
-const std::set<std::string> kCommonValues = {"--weld", "--component", "--puncture", "--cut", "--json", "--max-faces",
-                                             "--max-memory"};
-
-
-void readCommon(const Args& a, CleanOptions& clean, TopologyOptions& topo) {
-  applyMemoryBudget(a);
-  clean.weld_eps = a.getDouble("--weld", 0.0);
-  if (clean.weld_eps < 0) throw InputError("--weld must be >= 0");
-  clean.component = a.getInt("--component", -1);
-  if (a.has("--component") && clean.component < 0) throw InputError("--component must be >= 0");
-  for (const auto& p : a.all("--puncture")) topo.punctures.push_back(parsePoint("--puncture", p));
-  for (const auto& p : a.all("--cut")) topo.cuts.push_back(parsePoint("--cut", p));
-}
-
-// The -o path of map and quad: required, .obj or .ply, writable; and the --json path.
-std::string meshOutput(const Args& a, const char* cmd) {
-  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
-  if (out.empty()) throw InputError(std::string(cmd) + ": -o OUT.obj|OUT.ply is required");
-  const std::string ext = fileExtension(out);
-  if (ext != "obj" && ext != "ply") throw InputError(fileMessage(out, "output must be .obj or .ply"));
-  checkOutputPath(out);
-  if (a.has("--json")) checkOutputPath(a.get("--json"));
-  return out;
-}
-
-// The map part of a request: cleaning, topology, loops and ordering flags.
-// --grade G|auto: one grading, or `automatic` (the command's list of gradings to try).
-std::vector<double> gradingsFrom(const Args& a, const char* cmd, const std::vector<double>& automatic) {
-  std::vector<double> g = automatic;
-  if (a.has("--grade") && a.get("--grade") != "auto") g = {a.getDouble("--grade", 0.0)};
-  for (double x : g)
-    if (!(x >= 0 && x <= 4)) throw InputError(std::string(cmd) + ": --grade must be between 0 and 4, or auto");
-  return g;
-}
-
-MapRequest mapRequest(const Args& a, const std::string& input) {
-  MapRequest req;
-  req.input = input;
-  readCommon(a, req.clean, req.topology);
-  if (a.get("--outer") == "far") {
-    if (a.has("--inner")) throw InputError("--outer far makes gamma_1 too: give no --inner");
-    req.topology.far_poles = true;
-  } else {
-    req.map.outer = a.getInt("--outer", 0);
-    req.map.inner = a.getInt("--inner", 1);
-  }
-  req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
-  req.read.allow_external_files = a.has("--allow-external-files");
-  req.read.max_faces = maxFacesFlag(a);
-  return req;
-}
-
-std::string singleInput(const Args& a, const char* cmd) {
-  if (a.positional().size() != 1)
-    throw InputError(std::string(cmd) + ": expected exactly one mesh file (see slitmap " + cmd + " --help)");
-  protectInputPath(a.positional()[0]);
-  return a.positional()[0];
-}
-
-}  // namespace
 
 int cmdInfo(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
@@ -228,76 +151,6 @@ int cmdQuad(const std::vector<std::string>& argv) {
                  {"nonmanifold", qq.nonmanifold},
                  {"grading", rr.grading},
                  {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}}};
-    writeJson(a.get("--json"), j);
-  }
-  return 0;
-}
-
-int cmdCage(const std::vector<std::string>& argv) {
-  std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade"});
-  Args a("cage", argv, values, {"--quiet", "--no-fit", "--allow-external-files"});
-  if (a.help()) {
-    std::printf("usage: slitmap cage MESH -o CAGE.obj [--quads N] [--no-fit] [--limit LIMIT.obj --level K] [options]\n\n"
-                "Catmull-Clark control cage for OpenSubdiv on the quad remesh, its control points fitted\n"
-                "(least squares over OpenSubdiv limit stencils) so the limit surface matches the input.\n\n"
-                "  --quads N        cage density (default 2000)\n"
-                "  --grade G|auto   grade rows and columns by the conformal factor, 0..4 (0: the square\n"
-                "                   quad remesh; 1: about even spacing on the surface); auto (default)\n"
-                "                   fits both 0 and 1 and keeps the lower area-weighted RMS\n"
-                "  --no-fit         keep the quad vertices as control points\n"
-                "  --limit FILE     also write the limit surface tessellated at --level K (default 3)\n"
-                "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
-                kCommonHelp);
-    return 0;
-  }
-  const std::string input = singleInput(a, "cage");
-  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
-  if (out.empty() || fileExtension(out) != "obj") throw InputError("cage: -o CAGE.obj is required");
-  checkOutputPath(out);
-  const std::string limit = a.get("--limit");
-  if (!limit.empty()) {
-    if (fileExtension(limit) != "obj") throw InputError(fileMessage(limit, "the limit surface is written as .obj"));
-    checkOutputPath(limit);
-  }
-  const int level = a.getInt("--level", 3);
-  if (level < 0 || level > 6) throw InputError("cage: --level must be between 0 and 6");
-  if (a.has("--json")) checkOutputPath(a.get("--json"));
-  QuadOptions qo;
-  qo.quads = a.getLong("--quads", 2000);
-  const std::vector<double> gradings = gradingsFrom(a, "cage", kDefaultCageGradings);
-  if (qo.quads <= 0) throw InputError("cage: --quads must be positive");
-  const MapRequest req = mapRequest(a, input);
-  Progress progress(a.has("--quiet"));
-  MapResult r = runSlitMap(req, progress);
-  const TriMesh& M = r.surface.clean.mesh;
-  progress.begin("quad");
-  DomainLocator loc(M, r.map);
-  qo.poles = r.surface.topology.poles;
-  progress.begin("cage_fit");
-  CageOptions co;
-  co.fit = !a.has("--no-fit");
-  Cage cage = buildCageChoosingGrading(M, r.map, loc, qo, gradings, co);
-  progress.begin("write");
-  writeCageObj(out, cage.quads, cage.points);
-  if (!limit.empty()) writeLimitObj(limit, cage.quads, cage.points, level, r.map.log_rho);
-  progress.end();
-  std::printf("%s: %zu control points, %zu faces; limit deviation (rel. diagonal, area-weighted RMS) fitted RMS %.2e max %.2e, "
-              "unfitted RMS %.2e max %.2e\n",
-              out.c_str(), cage.points.size(), cage.quads.quads.size(), cage.fitted.rms, cage.fitted.max, cage.unfitted.rms,
-              cage.unfitted.max);
-  if (a.has("--json")) {
-    nlohmann::json j = mapReport(r, progress);
-    j["cage"] = {{"control_points", cage.points.size()},
-                 {"faces", cage.quads.quads.size()},
-                 {"fitted", !a.has("--no-fit")},
-                 {"samples", cage.samples},
-                 {"solve_residual", cage.solve_residual},
-                 {"grading", cage.grading},
-                 {"deviation_fitted", {{"rms", cage.fitted.rms}, {"max", cage.fitted.max}, {"rms_per_sample", cage.fitted.rms_per_sample}}},
-                 {"deviation_unfitted", {{"rms", cage.unfitted.rms}, {"max", cage.unfitted.max}, {"rms_per_sample", cage.unfitted.rms_per_sample}}},
-                 {"scheme", "catmark"},
-                 {"boundary_interpolation", "edge_and_corner"}};
     writeJson(a.get("--json"), j);
   }
   return 0;

@@ -11,6 +11,5 @@ int cmdInfo(const std::vector<std::string>& args);
 int cmdMap(const std::vector<std::string>& args);
 int cmdGenerate(const std::vector<std::string>& args);
 int cmdQuad(const std::vector<std::string>& args);
-int cmdCage(const std::vector<std::string>& args);
 
 }  // namespace slitmap::cli

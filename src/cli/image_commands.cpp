@@ -1,4 +1,4 @@
-// The image subcommands (`atlas`, `diff`, `export`, `run`), built into the module
+// The image subcommands (`atlas`, `diff`, `export`, `run`, `cage`), built into the module
 // libslitmap_image_cli.so over libslitmap_image.so, which the
 // `slitmap` executable loads only for them: OpenImageIO's 0.36 s start-up cost is paid
 // by the commands that read or write images, not by `map` or `info`. Errors are reported
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "args.h"
+#include "cage_command.h"
 #include "guard.h"
 #include "slitmap/jobs/atlas_job.h"
 #include "slitmap/jobs/export_job.h"
@@ -288,6 +289,7 @@ extern "C" int slitmap_image_command(const char* command, int argc, const char* 
     if (cmd == "diff") return cmdDiff(args);
     if (cmd == "export") return cmdExport(args);
     if (cmd == "run") return cmdRun(args);
+    if (cmd == "cage") return slitmap::cli::cmdCage(args);
     std::fprintf(stderr, "slitmap: unknown image command '%s'\n", command);
     return 2;
   });

@@ -81,8 +81,7 @@ int main(int argc, char** argv) {
     if (cmd == "map") return slitmap::cli::cmdMap(args);
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
     if (cmd == "quad") return slitmap::cli::cmdQuad(args);
-    if (cmd == "cage") return slitmap::cli::cmdCage(args);
-    if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run") return runImageCommand(cmd, args);
+    if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run" || cmd == "cage") return runImageCommand(cmd, args);
     std::fprintf(stderr, "slitmap: unknown command '%s' (try slitmap --help)\n", cmd.c_str());
     return 2;
   });

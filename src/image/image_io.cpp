@@ -151,6 +151,9 @@ void encodeTo(const std::string& name, OIIO::Filesystem::IOProxy* proxy, const I
   else if (!exr) spec.attribute("oiio:ColorSpace", "Linear");
   if (!exr) spec.attribute("png:compressionLevel", 1);  // measured: level 1 writes 4096^2 3x faster than 6
   if (exr) spec.attribute("compression", "zip");
+  // OpenImageIO stamps EXR files with the time of writing unless DateTime is set: a fixed
+  // stamp keeps the same input's output byte-identical (the value is the Unix epoch).
+  if (exr) spec.attribute("DateTime", "1970:01:01 00:00:00");
   auto out = OIIO::ImageOutput::create(exr ? "openexr" : "png");
   if (out && proxy) out->set_ioproxy(proxy);
   if (!out || !out->open(name, spec))

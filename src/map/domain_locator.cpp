@@ -15,20 +15,32 @@ double wrapV(double v) {
 }
 }  // namespace
 
-DomainLocator::DomainLocator(const TriMesh& M, const SlitMap& S, int cells) : M_(M) {
+DomainLocator::DomainLocator(const TriMesh& M, const SlitMap& S, int cells) : M_(&M) {
   u0_ = S.log_rho;
   u1_ = 0.0;
-  const int n = cells > 0 ? cells : std::max(8, int(std::sqrt(double(M.n_faces()) / 2.0)));
-  // Cells about square in the domain: the rectangle is 2 pi wide and |log rho| tall.
-  const double aspect = kTwoPi / (u1_ - u0_);
-  nv_ = std::max(1, int(std::lround(n * std::sqrt(aspect))));
-  nu_ = std::max(1, int(std::lround(n / std::sqrt(aspect))));
-  cells_.assign(size_t(nu_) * size_t(nv_), {});
   tri_.resize(M.n_faces());
   for (auto f : M.faces()) {
     int k = 0;
     auto& t = tri_[size_t(f.idx())];
     for (auto h : M.fh_range(f)) t[size_t(k++)] = Eigen::Vector2d(S.u[size_t(M.to_vertex_handle(h).idx())], S.v[size_t(h.idx())]);
+  }
+  build(cells);
+}
+
+DomainLocator::DomainLocator(const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double log_rho, int cells)
+    : u0_(log_rho), u1_(0.0), tri_(triangles) {
+  build(cells);
+}
+
+void DomainLocator::build(int cells) {
+  const int n = cells > 0 ? cells : std::max(8, int(std::sqrt(double(tri_.size()) / 2.0)));
+  // Cells about square in the domain: the rectangle is 2 pi wide and |log rho| tall.
+  const double aspect = kTwoPi / (u1_ - u0_);
+  nv_ = std::max(1, int(std::lround(n * std::sqrt(aspect))));
+  nu_ = std::max(1, int(std::lround(n / std::sqrt(aspect))));
+  cells_.assign(size_t(nu_) * size_t(nv_), {});
+  for (size_t f = 0; f < tri_.size(); ++f) {
+    auto& t = tri_[f];
     // Bring the triangle into one period: its smallest v into [0, 2 pi).
     const double vmin = std::min({t[0].y(), t[1].y(), t[2].y()});
     const double shift = wrapV(vmin) - vmin;
@@ -38,7 +50,7 @@ DomainLocator::DomainLocator(const TriMesh& M, const SlitMap& S, int cells) : M_
     const int iu0 = cellU(umin), iu1 = cellU(umax);
     const int jv0 = int(std::floor(vlo / kTwoPi * nv_)), jv1 = int(std::floor(vhi / kTwoPi * nv_));
     for (int i = iu0; i <= iu1; ++i)
-      for (int j = jv0; j <= jv1; ++j) cells_[size_t(i) * size_t(nv_) + size_t(((j % nv_) + nv_) % nv_)].push_back(f.idx());
+      for (int j = jv0; j <= jv1; ++j) cells_[size_t(i) * size_t(nv_) + size_t(((j % nv_) + nv_) % nv_)].push_back(int(f));
   }
 }
 
@@ -107,10 +119,10 @@ DomainHit DomainLocator::locate(double u, double v) const {
 }
 
 Eigen::Vector3d DomainLocator::point(const DomainHit& h) const {
-  if (h.face < 0) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (h.face < 0 || !M_) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   int k = 0;
-  for (auto vh : M_.fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M_.point(vh));
+  for (auto vh : M_->fv_range(FaceHandle(h.face))) p += h.bary[k++] * toEigen(M_->point(vh));
   return p;
 }
 

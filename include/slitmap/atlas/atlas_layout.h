@@ -73,7 +73,9 @@ AtlasLayout layoutAtlas(const TriMesh& mesh, const SlitMap& map, const std::vect
                         const AtlasOptions& options);
 
 // The atlas UV of a point of the slit domain: the layout's map evaluated on the source
-// face and barycentrics that hold it (DomainLocator::locate), before the slit gap.
-Eigen::Vector2d layoutUV(const TriMesh& mesh, const AtlasLayout& layout, int face, const Eigen::Vector3d& bary);
+// face and barycentrics that hold it (DomainLocator::locate), before the slit gap, or with
+// it (the UVs as written, so the point sits on its own side of an opened slit).
+Eigen::Vector2d layoutUV(const TriMesh& mesh, const AtlasLayout& layout, int face, const Eigen::Vector3d& bary,
+                         bool with_slit_gap = false);
 
 }  // namespace slitmap

@@ -43,10 +43,11 @@ struct SurfacePoint {
   Eigen::Vector3f normal_detail = Eigen::Vector3f::UnitZ();  // the normal to encode
   Eigen::Vector3f tangent = Eigen::Vector3f::UnitX();        // +U direction, orthogonal to normal_smooth
   Eigen::Vector3f bitangent = Eigen::Vector3f::UnitY();      // +V direction
+  Eigen::Vector3f displacement = Eigen::Vector3f::Zero();    // the "displacement" bake (displacement_map.h)
 };
 
 // Which SurfacePoint fields a bake needs (an evaluator may skip the others).
-enum SurfaceNeed : unsigned { kNeedColor = 1, kNeedPosition = 2, kNeedSmoothNormal = 4, kNeedFrame = 8 };
+enum SurfaceNeed : unsigned { kNeedColor = 1, kNeedPosition = 2, kNeedSmoothNormal = 4, kNeedFrame = 8, kNeedDisplacement = 16 };
 
 class SurfaceEvaluator {
  public:
@@ -107,6 +108,8 @@ class RetargetEvaluator : public SurfaceEvaluator {
   const DomainTransferEvaluator& source_;
 };
 
+// bakes: names from knownBakes(), or "displacement" (3 float channels of
+// SurfacePoint::displacement, once per texel; for derived surfaces, not a --bake choice).
 struct BakeRequest {
   std::vector<std::string> bakes{"color"};
   int samples = 4;

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,25 @@ CageDeviation limitDeviation(const QuadMesh& topology, const std::vector<Eigen::
 CageDeviation limitDeviationByPatches(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
                                       const TriMesh& mesh, const DomainLocator& locator);
 
+// The exact limit surface of a cage for point queries: Far::PatchTable (Gregory end caps,
+// double precision) with the control points refined once, Far::PatchMap to find the patch
+// of a ptex point. Faces are ptex faces (a pure quad mesh: face f is ptex face f). Const
+// queries are thread-safe.
+class LimitSurface {
+ public:
+  LimitSurface(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points);
+  ~LimitSurface();
+  LimitSurface(const LimitSurface&) = delete;
+  LimitSurface& operator=(const LimitSurface&) = delete;
+  // The limit point at (s, t) in [0, 1]^2 of face `face` and, if asked, its derivatives.
+  void evaluate(int face, double s, double t, Eigen::Vector3d& P, Eigen::Vector3d* dPds = nullptr,
+                Eigen::Vector3d* dPdt = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // The limit surface tessellated at level K: (2^K + 1)^2 points per face with their slit
 // coordinates (v unwrapped per face), two triangles per grid cell.
 struct Tessellation {
@@ -83,11 +103,6 @@ struct Tessellation {
 };
 Tessellation limitTessellation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, int level);
 
-// The same deviation with the limit surface evaluated through Far::PatchTable (Gregory end
-// caps, double precision) and Far::PatchMap instead of limit stencils: an independent
-// OpenSubdiv evaluation path, used to check a written cage.
-CageDeviation limitDeviationByPatches(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
-                                      const TriMesh& mesh, const DomainLocator& locator);
 
 // The limit surface tessellated at level K ((2^K + 1)^2 points per face, shared along
 // edges only by position) with (U, V) per vertex, as an OBJ of triangles.
@@ -95,7 +110,9 @@ void writeLimitObj(const std::string& path, const QuadMesh& topology, const std:
                    int level, double log_rho);
 
 // The cage as OBJ quads (no tags needed: EDGE_AND_CORNER boundary interpolation makes the
-// boundary valence-2 vertices corners by rule).
-void writeCageObj(const std::string& path, const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points);
+// boundary valence-2 vertices corners by rule), with per-corner texture coordinates when
+// corner_uv is given (one per face corner, in the faces' order).
+void writeCageObj(const std::string& path, const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points,
+                  const std::vector<std::array<Eigen::Vector2d, 4>>* corner_uv = nullptr);
 
 }  // namespace slitmap

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "slitmap/util/mesh.h"
@@ -28,6 +29,9 @@ struct DomainHit {
 class DomainLocator {
  public:
   DomainLocator(const TriMesh& mesh, const SlitMap& map, int cells_per_axis = 0);
+  // Over any triangles of the rectangle [log_rho, 0] x [0, 2 pi) (each unwrapped in v):
+  // locate() only (point() and position() need a mesh).
+  DomainLocator(const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double log_rho, int cells_per_axis = 0);
   DomainHit locate(double u, double v) const;
   // The surface point at (u, v).
   Eigen::Vector3d position(double u, double v) const;
@@ -35,7 +39,7 @@ class DomainLocator {
   Eigen::Vector3d point(const DomainHit& hit) const;
 
  private:
-  const TriMesh& M_;
+  const TriMesh* M_ = nullptr;
   double u0_, u1_;
   int nu_, nv_;
   std::vector<std::array<Eigen::Vector2d, 3>> tri_;  // per face, domain corners, v in one period
@@ -43,6 +47,7 @@ class DomainLocator {
   int cellU(double u) const;
   int cellV(double v) const;
   bool barycentric(int f, const Eigen::Vector2d& p, Eigen::Vector3d& w) const;
+  void build(int cells_per_axis);  // the grid over tri_
 };
 
 }  // namespace slitmap
