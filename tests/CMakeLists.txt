@@ -41,6 +41,8 @@ slitmap_test(test_layout_coarsen)
 target_link_libraries(test_even_layout PRIVATE slitmap_image)
 slitmap_test(test_memory_budget)
 target_link_libraries(test_memory_budget PRIVATE slitmap_image)
+slitmap_test(test_displacement)
+target_link_libraries(test_displacement PRIVATE slitmap_image)
 slitmap_test(test_fuzz_regressions)
 target_link_libraries(test_fuzz_regressions PRIVATE slitmap_image)
 
