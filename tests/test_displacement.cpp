@@ -12,6 +12,7 @@
 #include "slitmap/displace/surface_distance.h"
 #include "slitmap/image/image_io.h"
 #include "slitmap/io/generate.h"
+#include "slitmap/io/mesh_io.h"
 #include "slitmap/jobs/cage_job.h"
 #include "test_util.h"
 
@@ -192,6 +193,50 @@ TEST(Displacement, BadFlagsExitTwoWithOneLineAndNoOutput) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << flags;
     EXPECT_FALSE(std::filesystem::exists(dir / "d.exr")) << flags;
+  }
+}
+
+// RMS distance of a written mesh's vertices to the sample scan, relative to its diagonal.
+double vertexRmsToSample(const std::string& file) {
+  const SourceMesh scan = readMesh(kSample), m = readMesh(file);
+  const TriangleBvh bvh(scan.positions, scan.triangles);
+  double s2 = 0;
+  for (const auto& p : m.positions) s2 += std::pow(bvh.closest(p).distance, 2);
+  Eigen::Vector3d lo = scan.positions[0], hi = lo;
+  for (const auto& p : scan.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return std::sqrt(s2 / double(m.positions.size())) / (hi - lo).norm();
+}
+
+TEST(Displacement, RunAndExportWriteTheDisplacedLimitAsValidGltf) {
+  const auto dir = tempDir("disp_run");
+  const test::RunResult r = runCli("run " + kSample + " -o " + (dir / "run").string() +
+                                   " --quads 300 --size 512 --displacement --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"displacement.exr", "cage.obj", "model_limit.glb"}) EXPECT_TRUE(std::filesystem::exists(dir / "run" / f)) << f;
+  const auto j = nlohmann::json::parse(readBytes(dir / "run" / "report.json"));
+  EXPECT_LT(j["limit"]["displaced_rms"].get<double>(), 0.1 * j["limit"]["limit_only_error"]["rms"].get<double>());
+  // export --displaced against the plain limit export, measured on the written GLBs.
+  const std::string plain = (dir / "limit.glb").string(), displaced = (dir / "displaced.glb").string();
+  ASSERT_EQ(runCli("export " + kSample + " -o " + plain + " --surface limit --quads 300 --size 512 --quiet").exit_code, 0);
+  ASSERT_EQ(runCli("export " + kSample + " -o " + displaced + " --surface limit --displaced --quads 300 --size 512 --quiet").exit_code, 0);
+  const double rms_plain = vertexRmsToSample(plain), rms_displaced = vertexRmsToSample(displaced);
+  std::printf("GLB vertices to the scan: limit %.2e, displaced limit %.2e\n", rms_plain, rms_displaced);
+  // (export keeps the derived surfaces' exact layout, no slit gap: texels at a slit mix its
+  // two sides, so the plain per-vertex mean is ~9x lower here, not the report's 28x)
+  EXPECT_LT(rms_displaced, 0.2 * rms_plain);
+  for (const std::string& f : {displaced, (dir / "run" / "model_limit.glb").string()}) {
+    const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/validate.mjs " + f + " > " + f + ".json 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << readBytes(f + ".json");
+    EXPECT_NE(readBytes(f + ".json").find("\"errors\":0,\"warnings\":0"), std::string::npos) << readBytes(f + ".json");
+  }
+  // Refused: --displaced on another surface, a mode without the map.
+  for (const std::string& bad : {"export " + kSample + " -o " + (dir / "x.glb").string() + " --displaced",
+                                 "export " + kSample + " -o " + (dir / "x.glb").string() + " --surface limit --displacement-mode normal",
+                                 "run " + kSample + " -o " + (dir / "x").string() + " --displacement-mode normal"}) {
+    const test::RunResult b = runCli(bad + " --quiet");
+    EXPECT_EQ(b.exit_code, 2) << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir / "x.glb"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "x"));
   }
 }
 

@@ -36,6 +36,12 @@ const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake"
                                             "--puncture", "--cut", "--cuts", "--ordering", "--texture", "--threads", "--surface",
                                             "--quads", "--level", "--layout", "--layout-coarse", "--layout-iterations", "--max-faces",
                                             "--max-memory"};
+// export and run also take the displacement mode of their limit surface.
+std::set<std::string> withDisplacementMode() {
+  std::set<std::string> v = kAtlasValues;
+  v.insert("--displacement-mode");
+  return v;
+}
 
 // Fills the map and atlas parts of a request from the flags shared by atlas, export and run.
 void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default_bakes, bool power_of_two_default) {
@@ -138,7 +144,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
 }
 
 int cmdExport(const std::vector<std::string>& argv) {
-  Args a("export", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files"});
+  Args a("export", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displaced"});
   if (a.help()) {
     std::printf(
         "usage: slitmap export MESH -o MODEL.glb|MODEL.gltf [options]\n\n"
@@ -151,6 +157,9 @@ int cmdExport(const std::vector<std::string>& argv) {
         "                  the shared domain in the exact layout (no slit gap)\n"
         "  --quads N       quad / cage density for quad and limit (default 2000)\n"
         "  --level K       limit tessellation level (default 3)\n"
+        "  --displaced     with --surface limit: the limit surface moved by the cage's displacement\n"
+        "                  map (the scan detail the smooth limit misses; see slitmap cage)\n"
+        "  --displacement-mode vector|normal  the map it is rebuilt from (default vector)\n"
         "  --bake LIST     color,normal (default both)\n"
         "  --layout even|conformal --size N --aspect 1 --samples S --slit-gap PX --depth 8|16\n"
         "  --texture F --texture-flip-v --outer I --inner J --weld EPS --component K\n"
@@ -166,6 +175,9 @@ int cmdExport(const std::vector<std::string>& argv) {
     throw InputError("--cuts opens seams in the surface the quads and the cage are built on: use it with --surface original");
   req.quads = a.getLong("--quads", 2000);
   req.level = a.getInt("--level", 3);
+  req.displaced = a.has("--displaced");
+  if (a.has("--displacement-mode") && !req.displaced) throw InputError("export: --displacement-mode needs --displaced");
+  req.displacement_mode = parseDisplacementMode(a.get("--displacement-mode", "vector"));
   req.output = a.has("-o") ? a.get("-o") : a.get("--output");
   if (a.has("--json")) checkOutputPath(a.get("--json"));
   Progress progress(a.has("--quiet"));
@@ -177,7 +189,7 @@ int cmdExport(const std::vector<std::string>& argv) {
 }
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args a("run", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files"});
+  Args a("run", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displacement"});
   if (a.help()) {
     std::printf(
         "usage: slitmap run MESH -o OUT_DIR [options]\n\n"
@@ -187,13 +199,20 @@ int cmdRun(const std::vector<std::string>& argv) {
         "default 3), GLBs of the original and the limit surface (model.glb, model_limit.glb) and\n"
         "one report of every stage (report.json), with a progress line per stage and a summary.\n"
         "Options: those of atlas (default --bake color,normal; image sides powers of two unless\n"
-        "--npot), --quads N, --level K.\n");
+        "--npot), --quads N, --level K.\n"
+        "  --displacement  also bake the cage's displacement map (displacement.exr, in the atlas's\n"
+        "                  layout; cage.obj then carries the atlas UVs) and write model_limit.glb\n"
+        "                  as the displaced limit surface; --displacement-mode vector|normal\n");
     return 0;
   }
   AtlasRequest req;
   readAtlasFlags(a, req, "color,normal", true);
   if (req.auto_cuts > 0)
     throw InputError("--cuts opens seams in the surface the quads and the cage are built on: use atlas or export");
+  if (a.has("--displacement-mode") && !a.has("--displacement")) throw InputError("run: --displacement-mode needs --displacement");
+  DisplacementOptions disp;
+  disp.mode = parseDisplacementMode(a.get("--displacement-mode", "vector"));
+  disp.threads = req.bake.threads;
   nlohmann::json lim_quad_json;
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   req.out_dir = (std::filesystem::path(out) / "atlas").string();
@@ -218,7 +237,8 @@ int cmdRun(const std::vector<std::string>& argv) {
   // The derived surfaces need the map, the source texture and the image size of `r`; their
   // own layout is the exact one (no slit gap) evaluated at their slit coordinates.
   const DerivedSurfaceStats lim = exportDerivedSurface("limit", r, req, quads, level,
-                                                       (std::filesystem::path(out) / "model_limit.glb").string(), progress, out);
+                                                       (std::filesystem::path(out) / "model_limit.glb").string(), progress, out,
+                                                       a.has("--displacement") ? &disp : nullptr);
   QuadOptions qo;
   qo.quads = 4 * quads;
   qo.poles = r.map.surface.topology.poles;
@@ -245,6 +265,11 @@ int cmdRun(const std::vector<std::string>& argv) {
   j["limit"] = {{"obj", (std::filesystem::path(out) / "limit.obj").string()},
                 {"glb", (std::filesystem::path(out) / "model_limit.glb").string()}, {"level", level},
                 {"triangles", lim.gltf.triangles}, {"bytes", lim.gltf.bytes}};
+  if (lim.displaced) {
+    j["limit"].update(derivedDisplacementJson(lim));
+    j["limit"]["displacement_exr"] = (std::filesystem::path(out) / "displacement.exr").string();
+    j["cage"]["displaced_rms"] = lim.displaced_error.rms;
+  }
   writeJson((std::filesystem::path(out) / "report.json").string(), j);
   std::printf("run: log rho %.6g, %zu loops, flipped %ld; atlas %dx%d coverage %.4f%%; model.glb %zu triangles, %zu bytes; "
               "%.2f s, %s\n",

@@ -5,6 +5,7 @@
 #include "slitmap/image/image_io.h"
 #include "slitmap/io/mesh_io.h"
 #include "slitmap/cage/cage.h"
+#include "slitmap/displace/displacement_map.h"
 #include "slitmap/map/domain_locator.h"
 #include "slitmap/repair/mesh_clean.h"
 #include "slitmap/quad/quad_io.h"
@@ -26,9 +27,35 @@ GltfStats writeAtlasGltf(const std::string& path, const AtlasResult& R, int norm
   return writeGltf(path, in);
 }
 
+namespace {
+
+// The cage's displacement map in the atlas layout L and the displaced limit points at
+// `level` (limitTessellation's order), measured against the scan; with out_dir the map is
+// written as displacement.exr.
+std::vector<Eigen::Vector3d> displacedLimitPoints(const TriMesh& M, const SlitMap& S, const DomainLocator& loc,
+                                                  const AtlasLayout& L, const Cage& cage, int level,
+                                                  const DisplacementOptions& opt, DerivedSurfaceStats& st,
+                                                  const std::string& out_dir, std::vector<std::array<Eigen::Vector2d, 4>>& cage_uv) {
+  const LimitSurface limit(cage.quads, cage.points);
+  const DisplacementContext ctx{M, S, loc, L, cage.quads, limit};
+  const DisplacementMap map = bakeDisplacement(ctx, opt);
+  st.displaced = true;
+  st.mode = opt.mode;
+  st.displaced_error = reconstructionError(displacedLimit(ctx, map, level), M, opt.threads);
+  DisplacementMap zero = map;
+  std::fill(zero.image.pixels.begin(), zero.image.pixels.end(), 0.f);
+  st.limit_error = reconstructionError(displacedLimit(ctx, zero, level), M, opt.threads);
+  cage_uv = cageCornerUVs(ctx);
+  if (!out_dir.empty()) writeImage((std::filesystem::path(out_dir) / "displacement.exr").string(), map.image, ImageEncoding::ExrFloat);
+  return displacedPoints(ctx, map, level);
+}
+
+}  // namespace
+
 DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasResult& A, const AtlasRequest& req, long quads,
                                          int level, const std::string& output, Progress& progress,
-                                         const std::string& also_write_dir) {
+                                         const std::string& also_write_dir, const DisplacementOptions* displace) {
+  if (displace && kind != "limit") throw InputError("export: --displaced needs --surface limit");
   const TriMesh& M = A.map.surface.clean.mesh;
   const SlitMap& S = A.map.map;
   DerivedSurfaceStats st;
@@ -68,12 +95,18 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
     st.control_points = long(cage.points.size());
     st.fitted_rms = cage.fitted.rms;
     st.unfitted_rms = cage.unfitted.rms;
+    progress.begin("limit");
+    Tessellation T = limitTessellation(cage.quads, cage.points, level);
+    std::vector<std::array<Eigen::Vector2d, 4>> cage_uv;
+    if (displace) {
+      progress.begin("displacement");
+      T.points = displacedLimitPoints(M, S, loc, A.layout, cage, level, *displace, st, also_write_dir, cage_uv);
+    }
     if (!also_write_dir.empty()) {
-      writeCageObj((std::filesystem::path(also_write_dir) / "cage.obj").string(), cage.quads, cage.points);
+      writeCageObj((std::filesystem::path(also_write_dir) / "cage.obj").string(), cage.quads, cage.points,
+                   displace ? &cage_uv : nullptr);
       writeLimitObj((std::filesystem::path(also_write_dir) / "limit.obj").string(), cage.quads, cage.points, level, S.log_rho);
     }
-    progress.begin("limit");
-    const Tessellation T = limitTessellation(cage.quads, cage.points, level);
     soup.positions = T.points;
     for (const auto& t : T.triangles) {
       soup.triangles.push_back(t);
@@ -144,6 +177,7 @@ ExportResult runExport(const ExportRequest& req, Progress& progress) {
     throw InputError("export: --surface must be original, quad or limit");
   if (req.quads <= 0) throw InputError("export: --quads must be positive");
   if (req.level < 0 || req.level > 6) throw InputError("export: --level must be between 0 and 6");
+  if (req.displaced && req.surface != "limit") throw InputError("export: --displaced needs --surface limit");
   const std::string ext = fileExtension(req.output);
   if (req.output.empty()) throw InputError("export: -o MODEL.glb|MODEL.gltf is required");
   if (ext != "glb" && ext != "gltf") throw InputError(fileMessage(req.output, "output must be .glb or .gltf"));
@@ -162,14 +196,30 @@ ExportResult runExport(const ExportRequest& req, Progress& progress) {
   AtlasRequest areq = req.atlas;
   areq.layout.slit_gap_px = 0;  // derived surfaces use the exact layout (no slit gap)
   R.atlas = computeAtlas(areq, progress);
-  R.gltf = exportDerivedSurface(req.surface, R.atlas, areq, req.quads, req.level, req.output, progress).gltf;
+  DisplacementOptions d;
+  d.threads = req.atlas.bake.threads;
+  d.mode = req.displacement_mode;
+  R.derived = exportDerivedSurface(req.surface, R.atlas, areq, req.quads, req.level, req.output, progress, "",
+                                   req.displaced ? &d : nullptr);
+  R.gltf = R.derived.gltf;
   return R;
+}
+
+nlohmann::json derivedDisplacementJson(const DerivedSurfaceStats& st) {
+  auto err = [](const ReconstructionError& e) {
+    return nlohmann::json{{"rms", e.rms}, {"hausdorff", e.hausdorff}, {"max_to_scan", e.max_to_scan},
+                          {"max_from_scan", e.max_from_scan}, {"rms_from_scan", e.rms_from_scan}};
+  };
+  return {{"displaced", true}, {"displacement_mode", displacementModeName(st.mode)}, {"displaced_rms", st.displaced_error.rms},
+          {"displaced_hausdorff", st.displaced_error.hausdorff}, {"displaced_error", err(st.displaced_error)},
+          {"limit_only_error", err(st.limit_error)}};
 }
 
 nlohmann::json exportReport(const ExportResult& R, const Progress& progress) {
   nlohmann::json j = atlasReport(R.atlas, progress);
   j["gltf"] = {{"vertices", R.gltf.vertices}, {"triangles", R.gltf.triangles}, {"index_bits", R.gltf.index32 ? 32 : 16},
                {"bytes", R.gltf.bytes}};
+  if (R.derived.displaced) j["limit"] = derivedDisplacementJson(R.derived);
   return j;
 }
 
