@@ -174,8 +174,15 @@ TEST(Displacement, CliWritesTheSameMapAtAnyThreadCountAndReadsBackBitForBit) {
   size_t vt = 0, pos = 0;
   while ((pos = obj.find("\nvt ", pos)) != std::string::npos) ++vt, ++pos;
   EXPECT_EQ(vt, 4 * sampleRun(DisplacementMode::Vector).result.cage.quads.quads.size());
-  // slitmap diff compares two maps.
+  // slitmap diff compares two maps in their own units: identical, then a cage of 200 faces
+  // (the same atlas): differences up to a few hundredths of the sample's size.
   EXPECT_EQ(runCli("diff " + exr[0] + " " + exr[1]).exit_code, 0);
+  const std::string other = (dir / "d200.exr").string();
+  ASSERT_EQ(runCli("cage " + kSample + " -o " + (dir / "c200.obj").string() + " --quads 200 --size 512 --displacement " + other +
+                   " --quiet").exit_code, 0);
+  const test::RunResult diff = runCli("diff " + exr[0] + " " + other + " --fail-above 0.001");
+  EXPECT_EQ(diff.exit_code, 1) << diff.out << diff.err;
+  EXPECT_NE(diff.out.find("over 0.001"), std::string::npos) << diff.out;
 }
 
 TEST(Displacement, BadFlagsExitTwoWithOneLineAndNoOutput) {

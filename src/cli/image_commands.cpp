@@ -283,7 +283,8 @@ int cmdDiff(const std::vector<std::string>& argv) {
   if (a.help()) {
     std::printf(
         "usage: slitmap diff A B [--fail-above T] [-o DIFF.png]\n\n"
-        "Compares two images with OpenImageIO (per-channel absolute error of values in [0,1]):\n"
+        "Compares two images with OpenImageIO (per-channel absolute error of the stored values:\n"
+        "[0,1] for PNG, file units for float EXR such as displacement maps):\n"
         "prints mean, RMS and max error, PSNR and the pixels over T. Exit code 1 when any pixel\n"
         "differs by more than T (default 0: any difference), 2 when an image cannot be read or\n"
         "the sizes differ. --max-fraction F tolerates up to that fraction of pixels over T\n"
