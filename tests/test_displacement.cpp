@@ -14,6 +14,7 @@
 #include "slitmap/io/generate.h"
 #include "slitmap/io/mesh_io.h"
 #include "slitmap/jobs/cage_job.h"
+#include "fuzz/distance_properties.h"
 #include "test_util.h"
 
 namespace slitmap {
@@ -81,6 +82,18 @@ TEST(SurfaceDistance, BvhQueriesMatchBruteForce) {
       EXPECT_NEAR(std::abs(h), std::abs(h_brute), 1e-9);
     }
   }
+}
+
+TEST(SurfaceDistance, FuzzFindingsKeepTheirProperties) {
+  // Inputs fuzz_distance found (tests/fuzz/regressions/distance), and its seeds' shapes.
+  int cases = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(SLITMAP_SOURCE_DIR) + "/tests/fuzz/regressions/distance")) {
+    const std::string bytes = readBytes(e.path());
+    const char* what = fuzz::distanceViolation(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    EXPECT_EQ(what, nullptr) << e.path() << ": " << (what ? what : "");
+    ++cases;
+  }
+  EXPECT_GE(cases, 1);
 }
 
 // The cage job on the sample with a small map, once per test binary.

@@ -11,8 +11,22 @@ namespace slitmap {
 
 Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                        const Eigen::Vector3d& c) {
-  // Ericson 5.1.5: find the Voronoi region of p (vertex, edge or face) from dot products.
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  // A degenerate triangle (repeated or collinear corners; fuzz_distance found the 0/0 of the
+  // edge regions on one): the nearest point of its three edges.
+  if (!(ab.cross(ac).squaredNorm() > 1e-24 * ab.squaredNorm() * ac.squaredNorm()) || ab.squaredNorm() == 0 ||
+      ac.squaredNorm() == 0) {
+    auto onSegment = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+      const Eigen::Vector3d e = y - x;
+      const double l2 = e.squaredNorm();
+      return l2 > 0 ? Eigen::Vector3d(x + std::clamp((p - x).dot(e) / l2, 0.0, 1.0) * e) : x;
+    };
+    Eigen::Vector3d best = onSegment(a, b);
+    for (const Eigen::Vector3d& x : {onSegment(b, c), onSegment(c, a)})
+      if ((x - p).squaredNorm() < (best - p).squaredNorm()) best = x;
+    return best;
+  }
+  // Ericson 5.1.5: find the Voronoi region of p (vertex, edge or face) from dot products.
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
   const Eigen::Vector3d bp = p - b;
@@ -28,7 +42,6 @@ Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
   const double denom = va + vb + vc;
-  if (!(std::abs(denom) > 0)) return a;  // a degenerate triangle: its first corner
   const double v = vb / denom, w = vc / denom;
   return a + v * ab + w * ac;
 }
@@ -111,7 +124,9 @@ struct LineQuery {
     const Eigen::Vector3d e1 = (*points)[size_t(tri[1])] - a, e2 = (*points)[size_t(tri[2])] - a;
     const Eigen::Vector3d pv = d.cross(e2);
     const double det = e1.dot(pv);
-    if (std::abs(det) < 1e-300) return false;
+    // Parallel to the plane, or a degenerate triangle (its det is rounding: fuzz_distance
+    // found "hits" off the surface on repeated corners).
+    if (!(std::abs(det) > 1e-12 * e1.norm() * e2.norm())) return false;
     const Eigen::Vector3d tv = o - a;
     const double u = tv.dot(pv) / det;
     if (u < 0 || u > 1) return false;

@@ -116,3 +116,23 @@ bin_ = blob + b"\0" * (-len(blob) % 4)
 glb = struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(js) + 8 + len(bin_))
 glb += struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(bin_), 0x004E4942) + bin_
 put("glb", "grid.glb", glb)
+
+# Nearest-point queries (fuzz_distance): vertex and triangle counts, then int16 coordinates
+# (x 1/1024), corner indices and query points; a tetrahedron and a degenerate (collinear) pair.
+def distance_seed(points, tris, queries):
+    data = bytes([len(points) - 3, len(tris) - 1])
+    for p in points:
+        data += struct.pack(">hhh", *[int(c * 1024) for c in p])
+    for t in tris:
+        data += struct.pack(">hhh", *t)
+    for q in queries:
+        data += struct.pack(">hhh", *[int(c * 1024) for c in q])
+    return data
+
+
+put("distance", "tetra.bin", distance_seed([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)],
+                                            [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)],
+                                            [(0.2, 0.2, 0.2), (0, 0, 1), (2, 2, 2), (-1, 0.5, 0.1)] * 4))
+put("distance", "collinear.bin", distance_seed([(0, 0, 0), (1, 0, 0), (2, 0, 0), (0, 1, 0)],
+                                               [(0, 1, 2), (0, 2, 3)],
+                                               [(1, 1, 0), (3, 0, 0), (0.5, -1, 0), (1, 0, 1)] * 4))
