@@ -146,6 +146,30 @@ target_link_libraries(slitmap_image_cli PRIVATE slitmap_image)
 target_compile_options(slitmap_image_cli PRIVATE ${SLITMAP_WARNINGS})
 set_target_properties(slitmap_image_cli PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} PREFIX "lib")
 
+# ---- Python module (pybind11 from Debian, for Debian's python3 and Blender 3.4) ----
+option(SLITMAP_PYTHON "Build the slitmap Python module (needs pybind11-dev, python3-dev)" ON)
+if(SLITMAP_PYTHON)
+  # Debian's interpreter, not one earlier on PATH (pyenv): Blender runs on it.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.11 COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    pybind11_add_module(slitmap_python MODULE NO_EXTRAS src/python/module.cpp)
+    target_link_libraries(slitmap_python PRIVATE slitmap_image)
+    target_compile_options(slitmap_python PRIVATE ${SLITMAP_WARNINGS})
+    # Importable as `slitmap` from build/python; installed beside libslitmap_image.so ($ORIGIN).
+    set_target_properties(slitmap_python PROPERTIES OUTPUT_NAME slitmap LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
+                          INSTALL_RPATH "$ORIGIN")
+    configure_file(src/python/slitmap.pyi ${CMAKE_BINARY_DIR}/python/slitmap.pyi COPYONLY)
+    set(SLITMAP_PYTHON_BUILT ON)
+  else()
+    message(STATUS "slitmap: Python module not built (needs pybind11-dev and python3-dev: tools/setup.sh)")
+  endif()
+endif()
+
 # ---- Command-line tool (thin over the library) ----
 add_executable(slitmap src/cli/main.cpp src/cli/args.cpp src/cli/map_flags.cpp src/cli/commands.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})

@@ -60,6 +60,13 @@ add_test(NAME Samples.RegenerateIdentical
   COMMAND sh -c "rm -rf samples_check && $<TARGET_FILE:slitmap_samples> samples_check >/dev/null && diff -r samples_check ${CMAKE_SOURCE_DIR}/samples && echo samples identical"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+# The Python module (pytest from Debian, on Debian's python3, the interpreter it is built for).
+if(SLITMAP_PYTHON_BUILT)
+  add_test(NAME Python.Module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT ${SLITMAP_TEST_TIMEOUT} ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLITMAP_CLI=$<TARGET_FILE:slitmap>;SLITMAP_SOURCE_DIR=${CMAKE_SOURCE_DIR};SLITMAP_CORPUS_DIR=${SLITMAP_CORPUS_DIR}")
+endif()
+
 # The independent atlas measure of tools/bench_uv.sh (uv_stats.mjs) against hand-worked values.
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)

@@ -137,20 +137,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
               qq.flipped, qq.nonmanifold, qq.hausdorff);
   if (a.has("--json")) {
     nlohmann::json j = mapReport(r, progress);
-    j["quad"] = {{"quads", qq.quads},
-                 {"columns", q.columns},
-                 {"rows", q.rows - 1},
-                 {"irregular_vertices", qq.irregular_vertices},
-                 {"corner_angle_deg", {{"min", qq.angle_min}, {"mean", qq.angle_mean}, {"max", qq.angle_max}}},
-                 {"aspect_ratio", {{"mean", qq.aspect_mean}, {"max", qq.aspect_max}}},
-                 {"area_ratio_max_min", qq.area_ratio},
-                 {"rms_distance_rel", qq.rms_distance},
-                 {"hausdorff_rel", qq.hausdorff},
-                 {"flipped", qq.flipped},
-                 {"degenerate", qq.degenerate},
-                 {"nonmanifold", qq.nonmanifold},
-                 {"grading", rr.grading},
-                 {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}}};
+    j["quad"] = quadReport(rr);
     writeJson(a.get("--json"), j);
   }
   return 0;

@@ -1173,4 +1173,28 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt) {
   return out;
 }
 
+void validateSourceMesh(const SourceMesh& m, const std::string& name) {
+  if (m.triangles.empty()) throw InputError(fileMessage(name, "no triangles"));
+  for (size_t i = 0; i < m.positions.size(); ++i)
+    if (!m.positions[i].allFinite())
+      throw InputError(fileMessage(name, "vertex " + std::to_string(i) + " has a non-finite coordinate"));
+  const long n = long(m.positions.size());
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    for (int c : m.triangles[t])
+      if (c < 0 || c >= n)
+        throw InputError(fileMessage(name, "triangle " + std::to_string(t) + " uses vertex " + std::to_string(c) + " of " +
+                                               std::to_string(n)));
+  if (!m.corner_uv.empty() && m.corner_uv.size() != m.triangles.size())
+    throw InputError(fileMessage(name, "UVs for " + std::to_string(m.corner_uv.size()) + " triangles, the mesh has " +
+                                           std::to_string(m.triangles.size())));
+  for (size_t t = 0; t < m.corner_uv.size(); ++t)
+    for (const auto& uv : m.corner_uv[t])
+      if (!uv.allFinite()) throw InputError(fileMessage(name, "triangle " + std::to_string(t) + " has a non-finite UV"));
+  if (!m.vertex_colors.empty() && m.vertex_colors.size() != m.positions.size())
+    throw InputError(fileMessage(name, "colours for " + std::to_string(m.vertex_colors.size()) + " vertices, the mesh has " +
+                                           std::to_string(m.positions.size())));
+  for (size_t i = 0; i < m.vertex_colors.size(); ++i)
+    if (!m.vertex_colors[i].allFinite()) throw InputError(fileMessage(name, "vertex " + std::to_string(i) + " has a non-finite colour"));
+}
+
 }  // namespace slitmap

@@ -54,7 +54,7 @@ void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, Atl
     MapResult map;
     AtlasLayout layout;
     try {
-      prepareSurface(next.input, next.clean, next.topology, quiet, map.surface, next.read);
+      prepareSurface(next.input, next.clean, next.topology, quiet, map.surface, next.read, next.source.get());
       // gamma_0 and gamma_1 stay the same holes (a seam lengthens a loop and can reorder them)
       next.map.outer = sameLoop(R.map.surface, R.map.map.outer, map.surface);
       next.map.inner = sameLoop(R.map.surface, R.map.map.inner, map.surface);
@@ -112,13 +112,15 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   // The source texture is needed only by the colour bake.
   Image texture;
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
-  if (!req.texture.empty() && !R.map.surface.clean.has_uv)
+  if ((!req.texture.empty() || req.texture_image) && !R.map.surface.clean.has_uv)
     throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
-  if (want_color && (!req.texture.empty() || R.map.surface.clean.texture.present()) && R.map.surface.clean.has_uv) {
+  if (want_color && (!req.texture.empty() || req.texture_image || R.map.surface.clean.texture.present()) &&
+      R.map.surface.clean.has_uv) {
     progress.begin("texture");
     TextureRef ref = R.map.surface.clean.texture;
     if (!req.texture.empty()) ref = TextureRef{req.texture, {}, ""};
-    texture = readColorTexture(ref, req.map.input);
+    texture = req.texture_image ? *req.texture_image : readColorTexture(ref, req.map.input);
+    if (req.texture_image) ref.path = "array";
     if (req.texture_flip_v) {  // rows reversed: sampling (s, t) then reads the source at (s, 1 - t)
       Image flipped(texture.width, texture.height, texture.channels);
       for (int y = 0; y < texture.height; ++y)

@@ -12,9 +12,20 @@
 namespace slitmap {
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                    Progress& progress, PreparedSurface& S, const ReadOptions& read) {
+                    Progress& progress, PreparedSurface& S, const ReadOptions& read, const SourceMesh* source) {
   progress.begin("load");
-  SourceMesh src = readMesh(input, read);
+  SourceMesh src;
+  if (source) {
+    validateSourceMesh(*source, input);
+    if (read.max_faces > 0 && long(source->triangles.size()) > read.max_faces)
+      throw InputError(fileMessage(input, std::to_string(source->triangles.size()) + " triangles, more than --max-faces " +
+                                              std::to_string(read.max_faces)));
+    src = *source;
+    src.path = input;
+    src.polygons_read = long(src.triangles.size());
+  } else {
+    src = readMesh(input, read);
+  }
   progress.begin("clean");
   cleanMesh(src, clean, S.clean);
   src.positions.clear();
@@ -46,7 +57,7 @@ std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau,
 
 MapResult runSlitMap(const MapRequest& req, Progress& progress) {
   MapResult R;
-  prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read);
+  prepareSurface(req.input, req.clean, req.topology, progress, R.surface, req.read, req.source.get());
   mapSurface(req, progress, R);
   return R;
 }

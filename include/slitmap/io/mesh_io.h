@@ -50,6 +50,12 @@ struct ReadOptions {
 };
 SourceMesh readMesh(const std::string& path, const ReadOptions& opt = {});
 
+// Checks a mesh built in memory (the Python module's arrays) as the readers check files:
+// at least one triangle, finite positions, corner indices in range, one UV triple per
+// triangle and one colour per position when given, finite UVs and colours. Throws
+// InputError "<name>: <problem>".
+void validateSourceMesh(const SourceMesh& mesh, const std::string& name);
+
 // Lower-case extension without the dot ("obj"), or "" if none.
 std::string fileExtension(const std::string& path);
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct AtlasRequest {
   std::string out_dir;
   std::string texture;        // --texture: base-colour image to use instead of the mesh's own
   bool texture_flip_v = false;  // --texture-flip-v: sample it at (s, 1 - t)
+  std::shared_ptr<const Image> texture_image;  // a decoded base colour (linear RGB) instead of a file
   int auto_cuts = 0;            // --cuts N: up to N seams, each kept only if the layout improves
 };
 

@@ -2,6 +2,7 @@
 // The CLI only parses flags and writes what this returns.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,10 @@ namespace slitmap {
 enum class Domain { Parallel, Circular };
 
 struct MapRequest {
-  std::string input;
+  std::string input;  // the file, or with `source` the name errors give the arrays
+  // A mesh already in memory (the Python module): used instead of reading `input`; checked
+  // by validateSourceMesh.
+  std::shared_ptr<const SourceMesh> source;
   ReadOptions read;
   CleanOptions clean;
   TopologyOptions topology;
@@ -52,7 +56,8 @@ struct MapResult {
 };
 
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                    Progress& progress, PreparedSurface& out, const ReadOptions& read = {});
+                    Progress& progress, PreparedSurface& out, const ReadOptions& read = {},
+                    const SourceMesh* source = nullptr);
 MapResult runSlitMap(const MapRequest& request, Progress& progress);
 // The map part of runSlitMap on R.surface (already prepared): loop choice, map, quality.
 void mapSurface(const MapRequest& request, Progress& progress, MapResult& R);

@@ -5,11 +5,15 @@
 #include <string>
 
 #include "slitmap/jobs/pipeline.h"
+#include "slitmap/quad/quad_remesh.h"
 
 namespace slitmap {
 
 nlohmann::json infoReport(const PreparedSurface& surface);
 nlohmann::json mapReport(const MapResult& result, const Progress& progress);
+
+// The "quad" section of the quad report: counts, angles, distances, grading, slit ends.
+nlohmann::json quadReport(const QuadRemeshResult& result);
 
 // Appends "timing_s" and "peak_memory_mb".
 void addRunStats(nlohmann::json& report, const Progress& progress);
