@@ -148,7 +148,9 @@ set_target_properties(slitmap_image_cli PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CM
 
 # ---- Python module (pybind11 from Debian, for Debian's python3 and Blender 3.4) ----
 option(SLITMAP_PYTHON "Build the slitmap Python module (needs pybind11-dev, python3-dev)" ON)
-if(SLITMAP_PYTHON)
+# Not in the sanitizer build: an ASan-instrumented module cannot load into Debian's
+# uninstrumented python3 (the ASan runtime must come first in the process).
+if(SLITMAP_PYTHON AND NOT SLITMAP_FUZZ)
   # Debian's interpreter, not one earlier on PATH (pyenv): Blender runs on it.
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python_EXECUTABLE /usr/bin/python3)
@@ -165,6 +167,14 @@ if(SLITMAP_PYTHON)
                           INSTALL_RPATH "$ORIGIN")
     configure_file(src/python/slitmap.pyi ${CMAKE_BINARY_DIR}/python/slitmap.pyi COPYONLY)
     set(SLITMAP_PYTHON_BUILT ON)
+    # `cmake --install build --component python` (tools/install_python.sh): the module, its
+    # stub and libslitmap_image.so into Debian python3's local site folder, which Blender's
+    # Python (the same interpreter) also searches.
+    set(SLITMAP_PYTHON_SITE "/usr/local/lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+        CACHE PATH "where `cmake --install --component python` puts the slitmap module")
+    set_target_properties(slitmap_image PROPERTIES INSTALL_RPATH "$ORIGIN")
+    install(TARGETS slitmap_python slitmap_image LIBRARY DESTINATION ${SLITMAP_PYTHON_SITE} COMPONENT python)
+    install(FILES src/python/slitmap.pyi DESTINATION ${SLITMAP_PYTHON_SITE} COMPONENT python)
   else()
     message(STATUS "slitmap: Python module not built (needs pybind11-dev and python3-dev: tools/setup.sh)")
   endif()

@@ -3,7 +3,7 @@
 include only its own stage and the stages below it. Prints every upward edge and exits 1 if
 there is one. Usage: check_layers.py [REPO_ROOT]
 
-  util < io < repair < map < atlas, quad < cage < displace < image, gltf < jobs < cli
+  util < io < repair < map < atlas, quad < cage < displace < image, gltf < jobs < cli, python
   (atlas and quad are siblings: neither includes the other)
 """
 import pathlib, re, sys
@@ -21,6 +21,7 @@ ALLOWED = {
     "gltf": {"util", "io"},
     "jobs": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf"},
     "cli": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf", "jobs"},
+    "python": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf", "jobs"},
 }
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent)
 inc = re.compile(r'#include\s+"slitmap/([a-z]+)/[a-z_]+\.h"')

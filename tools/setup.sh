@@ -10,6 +10,7 @@ PKGS=(
   chromium
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3   # tools/sanitize.sh and tools/fuzz.sh (libFuzzer, ASan, UBSan)
+  pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module and its tests
 )
 
 SUDO=""
