@@ -26,3 +26,19 @@ row conformal
 row even
 oiiotool "$tmp/conformal.png" "$tmp/even.png" --mosaic 1x2 -o docs/images/checker_conformal_vs_even.png
 echo "wrote docs/images/checker_conformal_vs_even.png"
+
+# docs/images/blender_addon.png: the Blender add-on (needs blender, xvfb and the module
+# installed for Debian's python3: tools/install_python.sh; the add-on from its zip).
+if command -v blender >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1; then
+  shot="$(mktemp -d)"
+  bash "$PWD/tools/blender/make_addon_zip.sh" "$shot/addon.zip" >/dev/null
+  HOME="$shot" blender -b --factory-startup --python-expr \
+    "import bpy; bpy.ops.preferences.addon_install(filepath='$shot/addon.zip')" >/dev/null 2>&1
+  HOME="$shot" timeout 300 xvfb-run -s "-screen 0 1600x900x24" blender --factory-startup \
+    --python "$PWD/tools/blender/screenshot.py" -- "$shot/panel.png" "$PWD/samples/face_shell.obj" >/dev/null 2>&1
+  oiiotool "$shot/panel.png" --resize 1200x675 -o "$PWD/docs/images/blender_addon.png"
+  rm -rf "$shot"
+  echo "make_readme_images: docs/images/blender_addon.png"
+else
+  echo "make_readme_images: blender or xvfb-run missing: docs/images/blender_addon.png not regenerated" >&2
+fi

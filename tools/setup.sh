@@ -11,6 +11,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3   # tools/sanitize.sh and tools/fuzz.sh (libFuzzer, ASan, UBSan)
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module and its tests
+  blender zip   # the Blender add-on's headless test (Blender 3.4 runs on the same python3)
 )
 
 SUDO=""

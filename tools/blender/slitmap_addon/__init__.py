@@ -266,7 +266,29 @@ class SLITMAP_PT_panel(bpy.types.Panel):
         col.operator(SLITMAP_OT_bake.bl_idname, icon="TEXTURE")
 
 
-classes = (SLITMAP_OT_unwrap, SLITMAP_OT_bake, SLITMAP_PT_panel)
+class SLITMAP_PT_data(bpy.types.Panel):
+    """The add-on's panel in the Properties editor's Object Data tab, above the UV Maps."""
+    bl_label = "Slit Map"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "data"
+    bl_order = 0
+
+    @classmethod
+    def poll(cls, context):
+        return context.mesh is not None
+
+    def draw(self, context):
+        mesh = context.mesh
+        col = self.layout.column()
+        row = col.row(align=True)
+        row.operator(SLITMAP_OT_unwrap.bl_idname, icon="UV")
+        row.operator(SLITMAP_OT_bake.bl_idname, icon="TEXTURE")
+        layer = mesh.uv_layers.get("SlitMap")
+        col.label(text=f"UV map SlitMap: {'present' if layer else 'not yet'}; {len(mesh.polygons)} faces")
+
+
+classes = (SLITMAP_OT_unwrap, SLITMAP_OT_bake, SLITMAP_PT_panel, SLITMAP_PT_data)
 
 
 def register():
