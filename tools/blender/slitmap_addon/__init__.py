@@ -1,9 +1,10 @@
 """Slit Map for Blender: one-chart conformal-slit-map UVs and bakes on the active mesh.
 
-UV menu (Edit mode) and Object › UV-less meshes: "Slit Map Unwrap" writes the slitmap atlas
-(even or conformal layout) into a UV map; "Slit Map Bake" also bakes colour (the active
-material's base-colour image through the active UV map, or the vertex colours) and the
-normal into new images packed in the .blend. Both run the slitmap Python module (the
+UV menus, the sidebar tab and the Object Data panel: "Slit Map Unwrap" writes the slitmap
+atlas (even or conformal layout) into the active UV map (a new "SlitMap" if there is none);
+"Slit Map Bake" writes it into the UV map "SlitMap" and bakes colour (the active material's
+base-colour image through the active UV map, or the colour attribute) and the normal into
+new images packed in the .blend. Both run the slitmap Python module (the
 library, not the CLI) on the evaluated triangles, with Blender's progress cursor, are
 undoable, and report a mesh slitmap cannot map in the status bar.
 
@@ -208,7 +209,10 @@ class _SlitMapOperator:
                 result = sm.atlas(V, tri_v, bake=("checker",), samples=1, **kw)
             wm.progress_update(3)
             uv_corner, matched = corner_uvs(V, tri_v, result)
-            write_uv_layer(mesh, "SlitMap", tri_l, uv_corner)
+            # Unwrap writes into the active UV map, as Blender's unwraps do; Bake keeps the
+            # source UVs (its colour was sampled through them) and writes the map "SlitMap".
+            active = mesh.uv_layers.active
+            write_uv_layer(mesh, active.name if (active and not bake) else "SlitMap", tri_l, uv_corner)
             if bake:
                 new_image(obj.name + "_slitmap_color", result.images["color"], True)
                 new_image(obj.name + "_slitmap_normal", result.images["normal"], False)
