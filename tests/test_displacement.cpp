@@ -241,9 +241,9 @@ TEST(Displacement, RunAndExportWriteTheDisplacedLimitAsValidGltf) {
   ASSERT_EQ(runCli("export " + kSample + " -o " + displaced + " --surface limit --displaced --quads 300 --size 512 --quiet").exit_code, 0);
   const double rms_plain = vertexRmsToSample(plain), rms_displaced = vertexRmsToSample(displaced);
   std::printf("GLB vertices to the scan: limit %.2e, displaced limit %.2e\n", rms_plain, rms_displaced);
-  // (export keeps the derived surfaces' exact layout, no slit gap: texels at a slit mix its
-  // two sides, so the plain per-vertex mean is ~9x lower here, not the report's 28x)
-  EXPECT_LT(rms_displaced, 0.2 * rms_plain);
+  // (the map is baked with the atlas's slit gap although the GLB keeps the exact layout:
+  // 17x here; without the gap texels at a slit mixed its two rims and it was 9x)
+  EXPECT_LT(rms_displaced, 0.1 * rms_plain);
   for (const std::string& f : {displaced, (dir / "run" / "model_limit.glb").string()}) {
     const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/validate.mjs " + f + " > " + f + ".json 2>&1";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << readBytes(f + ".json");

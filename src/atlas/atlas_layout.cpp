@@ -225,17 +225,23 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
     L.even.uv.clear();
   }
   chooseImageSize(opt, aspect, L);
-  L.slit_gap_px = opt.slit_gap_px;
+  applySlitGap(M, S, loops, opt.slit_gap_px, L);
+  return L;
+}
+
+void applySlitGap(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops, double slit_gap_px,
+                  AtlasLayout& L) {
+  if (!(slit_gap_px >= 0) || slit_gap_px > 64) throw InputError("--slit-gap must be between 0 and 64 texels");
+  L.slit_gap_px = slit_gap_px;
   const double H = L.height;
   std::vector<SlitWarp> slits = slitsOf(M, S, loops, L.uv_exact);
-  sizeSlitLenses(slits, opt.slit_gap_px, H);
+  sizeSlitLenses(slits, slit_gap_px, H);
   warpSlitsWithoutFolds(M, H, slits, L);
-  L.slit_gap_px_min = opt.slit_gap_px;
+  L.slit_gap_px_min = slit_gap_px;
   for (const auto& s : slits) L.slit_gap_px_min = std::min(L.slit_gap_px_min, s.gap_px);
-  if (slits.empty()) L.slit_gap_px_min = opt.slit_gap_px;
+  if (slits.empty()) L.slit_gap_px_min = slit_gap_px;
   measureTexelDensity(M, L);
   L.stretch = measureUvStretch(M, L.uv, L.width, L.height);
-  return L;
 }
 
 Eigen::Vector2d layoutUV(const TriMesh& M, const AtlasLayout& L, int face, const Eigen::Vector3d& bary, bool with_slit_gap) {

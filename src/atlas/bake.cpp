@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <exception>
 #include <thread>
 
 #include "slitmap/map/domain_locator.h"
@@ -392,9 +393,21 @@ BakeOutput bakeAtlas(const TriMesh& M, const AtlasLayout& L, const SurfaceEvalua
   // Rasterize in bands of rows, one thread each (the images do not depend on the count).
   const BandRasterizer band{faces, face_scale, offsets, kinds, eval, sample_needs, texel_needs, W, acc, count};
   const int T = std::max(1, std::min(req.threads, H));
+  // An evaluator that throws (a failed patch lookup) must not escape its thread, which would
+  // end the process: the first error is rethrown here after every band has stopped.
   std::vector<std::thread> pool;
-  for (int t = 0; t < T; ++t) pool.emplace_back(band, H * t / T, H * (t + 1) / T);
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(T));
+  for (int t = 0; t < T; ++t)
+    pool.emplace_back([&, t] {
+      try {
+        band(H * t / T, H * (t + 1) / T);
+      } catch (...) {
+        errors[size_t(t)] = std::current_exception();
+      }
+    });
   for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 
   // Normalize covered texels; dilate into the rest (U wraps, V clamps).
   std::vector<char> have(count.size(), 0);

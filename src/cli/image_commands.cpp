@@ -213,6 +213,7 @@ int cmdRun(const std::vector<std::string>& argv) {
   DisplacementOptions disp;
   disp.mode = parseDisplacementMode(a.get("--displacement-mode", "vector"));
   disp.threads = req.bake.threads;
+  disp.slit_gap_px = req.layout.slit_gap_px;
   nlohmann::json lim_quad_json;
   const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
   req.out_dir = (std::filesystem::path(out) / "atlas").string();

@@ -161,13 +161,17 @@ class CageLocator {
     st = hit.bary[0] * c[0] + hit.bary[1] * c[1] + hit.bary[2] * c[2];
     if (size_t(f) < Q_.grid_quads) return true;  // bilinear on a rectangle: exact already
     for (int it = 0; it < 3; ++it) {
-      const double h = 1e-6;
+      // Central differences kept inside [e, 1 - e], where insideTau does not clamp.
+      const double h = 1e-5, e = 2e-6;
+      const double s0 = std::max(e, st.x() - h), s1 = std::min(1 - e, st.x() + h);
+      const double t0 = std::max(e, st.y() - h), t1 = std::min(1 - e, st.y() + h);
       const Eigen::Vector2d x = insideTau(Q_, f, st.x(), st.y());
-      const Eigen::Vector2d xs = insideTau(Q_, f, st.x() + h, st.y()), xt = insideTau(Q_, f, st.x(), st.y() + h);
+      const Eigen::Vector2d ds = insideTau(Q_, f, s1, st.y()) - insideTau(Q_, f, s0, st.y());
+      const Eigen::Vector2d dt = insideTau(Q_, f, st.x(), t1) - insideTau(Q_, f, st.x(), t0);
       Eigen::Matrix2d J;
-      J << (xs.x() - x.x()) / h, (xt.x() - x.x()) / h, wrapPi(xs.y() - x.y()) / h, wrapPi(xt.y() - x.y()) / h;
+      J << ds.x() / (s1 - s0), dt.x() / (t1 - t0), wrapPi(ds.y()) / (s1 - s0), wrapPi(dt.y()) / (t1 - t0);
       const Eigen::Vector2d r(tau.x() - x.x(), wrapPi(tau.y() - x.y()));
-      if (!(std::abs(J.determinant()) > 0)) break;
+      if (!(std::abs(J.determinant()) > 1e-12 * J.squaredNorm())) break;
       st = (st + J.inverse() * r).cwiseMax(0.0).cwiseMin(1.0);
     }
     return true;
@@ -201,6 +205,7 @@ class DisplacementEvaluator : public SurfaceEvaluator {
   }
   void evaluate(int face, const Eigen::Vector3f& w, unsigned needs, SurfacePoint& out) const override {
     if (!(needs & kNeedDisplacement)) return;
+    out.displacement.setZero();  // also the value where no cage face holds the point
     const auto& cr = corner_[size_t(face)];
     Eigen::Vector3d X = Eigen::Vector3d::Zero();
     Eigen::Vector2d tau = Eigen::Vector2d::Zero();
@@ -210,7 +215,7 @@ class DisplacementEvaluator : public SurfaceEvaluator {
     }
     int f = -1;
     Eigen::Vector2d st;
-    if (!cage_.locate(tau, f, st)) return;  // no cage face (cannot happen on a mapped scan): zero
+    if (!cage_.locate(tau, f, st)) return;  // no cage face (not seen on a mapped scan): zero
     const LimitFrame F = frameAt(c_, f, st.x(), st.y());
     const Eigen::Vector3d D = X - F.P;
     if (mode_ == DisplacementMode::Vector) {
@@ -280,7 +285,7 @@ DisplacementMap bakeDisplacement(const DisplacementContext& c, const Displacemen
   for (size_t i = 0; i < out.image.pixels.size(); ++i) {
     out.image.pixels[i] = img.pixels[3 * i];
     out.max_magnitude = std::max(out.max_magnitude, double(std::abs(img.pixels[3 * i])));
-    if (img.pixels[3 * i + 1] == 1.f) ++out.line_misses;  // exactly 1 only where a covered texel missed
+    if (img.pixels[3 * i + 1] == 1.f) ++out.line_misses;  // 1: a texel that missed, or filled only from such texels
   }
   return out;
 }
@@ -303,8 +308,12 @@ std::vector<Eigen::Vector3d> displacedPoints(const DisplacementContext& c, const
 }
 
 DisplacedSurface displacedLimit(const DisplacementContext& c, const DisplacementMap& map, int level) {
-  const std::vector<Eigen::Vector3d> Q = displacedPoints(c, map, level);
+  return weldDisplaced(c, displacedPoints(c, map, level), level);
+}
+
+DisplacedSurface weldDisplaced(const DisplacementContext& c, const std::vector<Eigen::Vector3d>& Q, int level) {
   const FaceGrids G = faceGrids(c, level, false);
+  if (Q.size() != G.st.size()) throw InternalError("weldDisplaced: one point per tessellation point expected");
   // Weld the points neighbouring faces share (they differ by the rounding of the patch
   // evaluation and the lookups a hair inside each face).
   const std::vector<int> rep = weldVertices(Q, 1e-6 * boundingBoxDiagonal(Q));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <exception>
 #include <thread>
 
 namespace slitmap {
@@ -173,12 +174,19 @@ SurfaceDistance surfaceDistance(const std::vector<Eigen::Vector3d>& P, const std
   }
   const int n = std::max(1, threads);
   std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(n));
   for (int k = 0; k < n; ++k)
     pool.emplace_back([&, k] {
-      for (size_t i = P.size() * size_t(k) / size_t(n); i < P.size() * size_t(k + 1) / size_t(n); ++i)
-        if (weight[i] > 0) dist[i] = b.closest(P[i]).distance;
+      try {
+        for (size_t i = P.size() * size_t(k) / size_t(n); i < P.size() * size_t(k + 1) / size_t(n); ++i)
+          if (weight[i] > 0) dist[i] = b.closest(P[i]).distance;
+      } catch (...) {
+        errors[size_t(k)] = std::current_exception();
+      }
     });
   for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
   SurfaceDistance out;
   double sw = 0, s2 = 0;
   for (size_t i = 0; i < P.size(); ++i) {

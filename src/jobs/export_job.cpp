@@ -32,22 +32,28 @@ namespace {
 // The cage's displacement map in the atlas layout L and the displaced limit points at
 // `level` (limitTessellation's order), measured against the scan; with out_dir the map is
 // written as displacement.exr.
-std::vector<Eigen::Vector3d> displacedLimitPoints(const TriMesh& M, const SlitMap& S, const DomainLocator& loc,
-                                                  const AtlasLayout& L, const Cage& cage, int level,
+std::vector<Eigen::Vector3d> displacedLimitPoints(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
+                                                  const DomainLocator& loc, const AtlasLayout& L, const Cage& cage, int level,
                                                   const DisplacementOptions& opt, DerivedSurfaceStats& st,
                                                   const std::string& out_dir, std::vector<std::array<Eigen::Vector2d, 4>>& cage_uv) {
   const LimitSurface limit(cage.quads, cage.points);
-  const DisplacementContext ctx{M, S, loc, L, cage.quads, limit};
+  AtlasLayout gapped;
+  if (L.slit_gap_px == 0 && opt.slit_gap_px > 0) {  // export's exact layout: bake the map with a gap
+    gapped = L;
+    applySlitGap(M, S, loops, opt.slit_gap_px, gapped);
+  }
+  const DisplacementContext ctx{M, S, loc, gapped.uv.empty() ? L : gapped, cage.quads, limit};
   const DisplacementMap map = bakeDisplacement(ctx, opt);
   st.displaced = true;
   st.mode = opt.mode;
-  st.displaced_error = reconstructionError(displacedLimit(ctx, map, level), M, opt.threads);
+  std::vector<Eigen::Vector3d> points = displacedPoints(ctx, map, level);
+  st.displaced_error = reconstructionError(weldDisplaced(ctx, points, level), M, opt.threads);
   DisplacementMap zero = map;
   std::fill(zero.image.pixels.begin(), zero.image.pixels.end(), 0.f);
   st.limit_error = reconstructionError(displacedLimit(ctx, zero, level), M, opt.threads);
   cage_uv = cageCornerUVs(ctx);
   if (!out_dir.empty()) writeImage((std::filesystem::path(out_dir) / "displacement.exr").string(), map.image, ImageEncoding::ExrFloat);
-  return displacedPoints(ctx, map, level);
+  return points;
 }
 
 }  // namespace
@@ -100,7 +106,8 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
     std::vector<std::array<Eigen::Vector2d, 4>> cage_uv;
     if (displace) {
       progress.begin("displacement");
-      T.points = displacedLimitPoints(M, S, loc, A.layout, cage, level, *displace, st, also_write_dir, cage_uv);
+      T.points = displacedLimitPoints(M, S, A.map.surface.topology.loops, loc, A.layout, cage, level, *displace, st,
+                                      also_write_dir, cage_uv);
     }
     if (!also_write_dir.empty()) {
       writeCageObj((std::filesystem::path(also_write_dir) / "cage.obj").string(), cage.quads, cage.points,
@@ -199,6 +206,7 @@ ExportResult runExport(const ExportRequest& req, Progress& progress) {
   DisplacementOptions d;
   d.threads = req.atlas.bake.threads;
   d.mode = req.displacement_mode;
+  d.slit_gap_px = req.atlas.layout.slit_gap_px;  // the map keeps the atlas's gap; the GLB's UVs the exact layout
   R.derived = exportDerivedSurface(req.surface, R.atlas, areq, req.quads, req.level, req.output, progress, "",
                                    req.displaced ? &d : nullptr);
   R.gltf = R.derived.gltf;

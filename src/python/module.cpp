@@ -163,6 +163,9 @@ MapRequest mapRequest(const py::object& V, const py::object& F, const py::object
   req.source = std::make_shared<const SourceMesh>(sourceFrom(V, F, uv, colors));
   if (!(weld >= 0)) throw InputError("weld must be >= 0");
   req.clean.weld_eps = weld;
+  if (!outer.is_none() && !py::isinstance<py::str>(outer) && !py::isinstance<py::int_>(outer))
+    throw InputError("outer must be a loop index, 'far' or None");
+  if (!inner.is_none() && !py::isinstance<py::int_>(inner)) throw InputError("inner must be a loop index or None");
   if (py::isinstance<py::str>(outer)) {
     const std::string o = outer.cast<std::string>();
     if (o != "far") throw InputError("outer must be a loop index or 'far', got '" + o + "'");
@@ -238,7 +241,12 @@ py::object quadArrays(const py::object& V, const py::object& F, long quads, cons
   const MapRequest req = mapRequest(V, F, py::none(), py::none(), outer, inner, 0.0);
   if (quads <= 0) throw InputError("quads must be positive");
   std::vector<double> gradings = kAutoQuadGradings;
-  if (!grade.is_none() && !(py::isinstance<py::str>(grade) && grade.cast<std::string>() == "auto")) gradings = {grade.cast<double>()};
+  if (py::isinstance<py::str>(grade)) {
+    if (grade.cast<std::string>() != "auto") throw InputError("grade must be between 0 and 4, or 'auto'");
+  } else if (!grade.is_none()) {
+    if (!py::isinstance<py::float_>(grade) && !py::isinstance<py::int_>(grade)) throw InputError("grade must be a number or 'auto'");
+    gradings = {grade.cast<double>()};
+  }
   for (double g : gradings)
     if (!(g >= 0 && g <= 4)) throw InputError("grade must be between 0 and 4, or 'auto'");
   Progress progress(true);
@@ -278,7 +286,9 @@ py::object cageArrays(const py::object& V, const py::object& F, long quads, bool
   req.quads.quads = quads;
   req.cage.fit = fit;
   req.displacement = !displacement.is_none();
+  if (req.displacement && !py::isinstance<py::str>(displacement)) throw InputError("displacement must be 'vector', 'normal' or None");
   if (req.displacement) req.displace.mode = parseDisplacementMode(displacement.cast<std::string>());
+  if (threads < 1 || threads > 256) throw InputError("threads must be between 1 and 256");
   req.displace.threads = threads;
   req.atlas.size = size;
   if (size < 16 || size > 16384) throw InputError("size must be between 16 and 16384");
@@ -358,6 +368,7 @@ py::object exportArrays(const py::object& V, const py::object& F, const std::str
   req.atlas.layout.layout = parseLayoutKind(layout);
   req.atlas.layout.power_of_two = true;
   req.atlas.bake.bakes = {"color", "normal"};
+  if (threads < 1 || threads > 256) throw InputError("threads must be between 1 and 256");
   req.atlas.bake.threads = threads;
   req.atlas.texture_image = textureFrom(texture);
   req.surface = surface;

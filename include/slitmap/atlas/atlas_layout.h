@@ -72,6 +72,12 @@ struct AtlasLayout {
 AtlasLayout layoutAtlas(const TriMesh& mesh, const SlitMap& map, const std::vector<BoundaryLoop>& loops,
                         const AtlasOptions& options);
 
+// (Re)applies the slit gap to a layout (its uv from uv_exact, the gaps, texel density and
+// stretch): the last step of layoutAtlas, also used to bake a derived surface's
+// displacement map with a gap in a layout computed without one.
+void applySlitGap(const TriMesh& mesh, const SlitMap& map, const std::vector<BoundaryLoop>& loops, double slit_gap_px,
+                  AtlasLayout& layout);
+
 // The atlas UV of a point of the slit domain: the layout's map evaluated on the source
 // face and barycentrics that hold it (DomainLocator::locate), before the slit gap, or with
 // it (the UVs as written, so the point sits on its own side of an opened slit).

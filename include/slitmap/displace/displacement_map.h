@@ -47,6 +47,9 @@ struct DisplacementOptions {
   DisplacementMode mode = DisplacementMode::Vector;
   int locator_level = 3;  // each cage face cut into 2 (2^level)^2 triangles to locate slit coordinates
   int threads = 2;
+  // The slit gap the map is baked with when the given layout has none (export's derived
+  // surfaces use the exact layout): texels at a slit then never mix its two rims.
+  double slit_gap_px = 4.0;
 };
 
 struct DisplacementMap {
@@ -55,7 +58,7 @@ struct DisplacementMap {
   double coverage = 0;        // texels covered before dilation
   long dilated_texels = 0;
   double max_magnitude = 0;   // largest |D| (vector) or |h| (normal) over covered texels, mesh units
-  long line_misses = 0;       // normal mode: texels where the line missed the scan
+  long line_misses = 0;       // normal mode: texels where the line missed the scan (or filled only from such)
 };
 
 // The shared geometry of baking and rebuilding: the scan, its locator and atlas layout,
@@ -83,6 +86,8 @@ DisplacedSurface displacedLimit(const DisplacementContext& ctx, const Displaceme
 // The displaced points before welding, in limitTessellation's order (per face, (s, t) =
 // (i, j) / 2^level at index i (2^level + 1) + j).
 std::vector<Eigen::Vector3d> displacedPoints(const DisplacementContext& ctx, const DisplacementMap& map, int level);
+// Welds such points (displacedPoints' order) into one surface.
+DisplacedSurface weldDisplaced(const DisplacementContext& ctx, const std::vector<Eigen::Vector3d>& points, int level);
 
 // Distances of a rebuilt surface to the scan, relative to the scan's bounding-box diagonal:
 // to_scan from the surface's vertices (area-weighted RMS, max), from_scan from the scan's

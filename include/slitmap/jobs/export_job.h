@@ -44,7 +44,8 @@ ExportResult runExport(const ExportRequest& request, Progress& progress);
 // texture and image size of `atlas`; the derived surface's own layout is the exact
 // layout of `atlas` (even: its map at the slit coordinates; no slit gap). With also_write_dir, quad.obj or cage.obj + limit.obj too.
 // With `displace` (limit only): the cage's displacement map is baked in the atlas layout of
-// `atlas` (its slit gap included), the tessellation is the displaced limit, and with
+// `atlas` (its slit gap included; a layout without one gets displace->slit_gap_px for the
+// map), the tessellation is the displaced limit, and with
 // also_write_dir displacement.exr is written and cage.obj carries the atlas UVs.
 DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasResult& atlas, const AtlasRequest& request,
                                          long quads, int level, const std::string& output, Progress& progress,

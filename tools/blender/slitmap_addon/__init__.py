@@ -5,7 +5,8 @@ atlas (even or conformal layout) into the active UV map (a new "SlitMap" if ther
 "Slit Map Bake" writes it into the UV map "SlitMap" and bakes colour (the active material's
 base-colour image through the active UV map, or the colour attribute) and the normal into
 new images packed in the .blend. Both run the slitmap Python module (the
-library, not the CLI) on the evaluated triangles, with Blender's progress cursor, are
+library, not the CLI) on the mesh's triangles (modifiers not applied), with Blender's
+progress cursor, are
 undoable, and report a mesh slitmap cannot map in the status bar.
 
 Needs the slitmap module importable from Blender's Python: tools/install_python.sh (Debian:
@@ -104,10 +105,12 @@ def corner_uvs(V, tri_v, result):
     return out, matched
 
 
-def write_uv_layer(mesh, name, tri_l, uv):
+def write_uv_layer(mesh, name, tri_l, uv, make_active=True):
     """Writes per-corner UVs into the UV map `name` (created if missing), U unwrapped per
     polygon so a polygon across the periodic cut stays whole (textures repeat in U)."""
     layer = mesh.uv_layers.get(name) or mesh.uv_layers.new(name=name)
+    if layer is None:
+        raise ValueError(f"the mesh already has the most UV maps Blender allows: remove one for '{name}'")
     loops = np.zeros((len(mesh.loops), 2))
     loops[tri_l.reshape(-1)] = uv.reshape(-1, 2)
     for poly in mesh.polygons:
@@ -115,8 +118,25 @@ def write_uv_layer(mesh, name, tri_l, uv):
         u0 = loops[idx[0], 0]
         loops[idx, 0] -= np.round(loops[idx, 0] - u0)
     layer.data.foreach_set("uv", loops.reshape(-1))
-    mesh.uv_layers.active = layer
+    if make_active:
+        mesh.uv_layers.active = layer
     return layer
+
+
+def source_uv_layer(obj, mesh):
+    """The UV map the base-colour image is sampled through: the image node's UV Map node,
+    else the render UV map, else the active one, never the slit map's own."""
+    mat = obj.active_material
+    if mat and mat.use_nodes:
+        for node in mat.node_tree.nodes:
+            if node.type == "TEX_IMAGE" and node.inputs["Vector"].links:
+                src = node.inputs["Vector"].links[0].from_node
+                if src.type == "UVMAP" and src.uv_map in mesh.uv_layers:
+                    return mesh.uv_layers[src.uv_map]
+    for layer in [l for l in mesh.uv_layers if l.active_render] + [mesh.uv_layers.active] + list(mesh.uv_layers):
+        if layer is not None and layer.name != "SlitMap":
+            return layer
+    return None
 
 
 def base_color_source(obj, mesh):
@@ -149,6 +169,9 @@ def new_image(name, pixels, color):
     img.colorspace_settings.name = "sRGB" if color else "Non-Color"
     rgba = np.ones((h, w, 4), np.float32)
     rgba[..., :3] = pixels[::-1, :, :3]  # Blender's rows start at the bottom
+    if color:  # the bake is linear; an 8-bit sRGB image stores encoded values (pixels are not converted)
+        c = np.clip(rgba[..., :3], 0, 1)
+        rgba[..., :3] = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
     img.pixels.foreach_set(rgba.reshape(-1))
     img.pack()
     return img
@@ -182,9 +205,10 @@ class _SlitMapOperator:
             kw = dict(outer=outer, inner=None if outer == "far" else self.inner, size=self.size, layout=self.layout)
             if bake:
                 texture, uv = base_color_source(obj, mesh), None
-                if texture is not None and mesh.uv_layers.active:
+                source_layer = source_uv_layer(obj, mesh) if texture is not None else None
+                if source_layer is not None:
                     src = np.empty(len(mesh.loops) * 2)
-                    mesh.uv_layers.active.data.foreach_get("uv", src)
+                    source_layer.data.foreach_get("uv", src)
                     uv = src.reshape(-1, 2)[tri_l]
                 else:
                     texture = None
@@ -213,6 +237,12 @@ class _SlitMapOperator:
             # source UVs (its colour was sampled through them) and writes the map "SlitMap".
             active = mesh.uv_layers.active
             write_uv_layer(mesh, active.name if (active and not bake) else "SlitMap", tri_l, uv_corner)
+            if bake:  # the render UV map stays the source one; SlitMap is shown
+                for layer in mesh.uv_layers:
+                    if layer.name != "SlitMap" and layer.active_render:
+                        break
+                else:
+                    mesh.uv_layers["SlitMap"].active_render = True
             if bake:
                 new_image(obj.name + "_slitmap_color", result.images["color"], True)
                 new_image(obj.name + "_slitmap_normal", result.images["normal"], False)
@@ -226,6 +256,9 @@ class _SlitMapOperator:
             return {"CANCELLED"}
         except ValueError as e:  # slitmap.InputError and bad operator values
             self.report({"ERROR"}, f"Slit Map: {e}")
+            return {"CANCELLED"}
+        except Exception as e:  # anything else: a report, not a traceback
+            self.report({"ERROR"}, f"Slit Map: internal error: {e}")
             return {"CANCELLED"}
         finally:
             wm.progress_end()
