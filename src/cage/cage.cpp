@@ -378,14 +378,21 @@ Tessellation limitTessellation(const QuadMesh& Q, const std::vector<Eigen::Vecto
     T.points.push_back(x);
   }
   T.tau = S.tau;
-  for (size_t face = 0; face < Q.quads.size(); ++face) {
+  T.triangles = faceGridTriangles(Q.quads.size(), n);
+  return T;
+}
+
+std::vector<std::array<int, 3>> faceGridTriangles(size_t faces, int n) {
+  std::vector<std::array<int, 3>> T;
+  T.reserve(faces * size_t(2 * (n - 1) * (n - 1)));
+  for (size_t face = 0; face < faces; ++face) {
     const int base = int(face) * n * n;
     for (int i = 0; i + 1 < n; ++i)
       for (int j = 0; j + 1 < n; ++j) {
         // Sample (i, j) is (s, t) = (i, j) / (n - 1): counter-clockwise as the cage face.
         const int a = base + i * n + j, b = base + (i + 1) * n + j, c = base + (i + 1) * n + j + 1, d = base + i * n + j + 1;
-        T.triangles.push_back({a, b, c});
-        T.triangles.push_back({a, c, d});
+        T.push_back({a, b, c});
+        T.push_back({a, c, d});
       }
   }
   return T;

@@ -98,15 +98,7 @@ FaceGrids faceGrids(const DisplacementContext& c, int level, bool with_uv = true
         G.st[k] = Eigen::Vector2d(double(i) / (n - 1), double(j) / (n - 1));
         if (with_uv) G.uv[k] = atlasUV(c, insideTau(c.topology, int(f), G.st[k].x(), G.st[k].y()));
       }
-  for (size_t f = 0; f < nf; ++f) {
-    const int base = int(f) * n * n;
-    for (int i = 0; i + 1 < n; ++i)
-      for (int j = 0; j + 1 < n; ++j) {
-        const int a = base + i * n + j, b = base + (i + 1) * n + j, d = base + (i + 1) * n + j + 1, e = base + i * n + j + 1;
-        G.triangles.push_back({a, b, d});
-        G.triangles.push_back({a, d, e});
-      }
-  }
+  G.triangles = faceGridTriangles(nf, n);
   return G;
 }
 

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -102,6 +103,10 @@ struct Tessellation {
   std::vector<std::array<int, 3>> triangles;
 };
 Tessellation limitTessellation(const QuadMesh& topology, const std::vector<Eigen::Vector3d>& points, int level);
+
+// Two triangles per cell of per-face n x n point grids (face f's point (i, j) at index
+// f n^2 + i n + j, (s, t) = (i, j) / (n - 1)), counter-clockwise as the face.
+std::vector<std::array<int, 3>> faceGridTriangles(size_t faces, int n);
 
 
 // The limit surface tessellated at level K ((2^K + 1)^2 points per face, shared along
