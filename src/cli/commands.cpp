@@ -90,7 +90,7 @@ int cmdMap(const std::vector<std::string>& argv) {
 
 int cmdQuad(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length", "--grade"});
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length", "--grade", "--adapt", "--max-edge"});
   Args a("quad", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
@@ -104,6 +104,11 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "  --grade G|auto     grade rows and columns by the conformal factor, 0..4 (0: square\n"
                 "                     quads; 1: about even spacing on the surface); auto (default):\n"
                 "                     0, or 0.5, 1, 0.75, 0.25 where 0 would flip quads (the fewest)\n"
+                "  --adapt auto|none  local refinement where the grid's quads are large on the surface\n"
+                "                     (2:1 quadtree steps closed by pass and corner templates; each\n"
+                "                     corner adds one valence-3 and one valence-5 vertex); auto\n"
+                "                     (default): when p95/p50 of the square grid's quad sizes exceeds 4\n"
+                "  --max-edge L       refine every quad longer than L (mesh units; up to 16x finer)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
                 kCommonHelp);
     return 0;
@@ -114,6 +119,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
   qo.quads = a.getLong("--quads", 0);
   qo.edge_length = a.getDouble("--edge-length", 0.0);
   const std::vector<double> gradings = gradingsFrom(a, "quad", kAutoQuadGradings);
+  adaptFrom(a, "quad", qo);
   if (a.has("--quads") && qo.quads <= 0) throw InputError("quad: --quads must be positive");
   if (a.has("--edge-length") && !(qo.edge_length > 0)) throw InputError("quad: --edge-length must be positive");
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");

@@ -1,5 +1,7 @@
 #include "map_flags.h"
 
+#include <cmath>
+
 #include "slitmap/util/atomic_file.h"
 #include "slitmap/util/error.h"
 
@@ -49,6 +51,17 @@ std::vector<double> gradingsFrom(const Args& a, const char* cmd, const std::vect
   for (double x : g)
     if (!(x >= 0 && x <= 4)) throw InputError(std::string(cmd) + ": --grade must be between 0 and 4, or auto");
   return g;
+}
+
+void adaptFrom(const Args& a, const char* cmd, QuadOptions& q) {
+  const std::string mode = a.has("--adapt") ? a.get("--adapt") : "auto";
+  if (mode != "auto" && mode != "none") throw InputError(std::string(cmd) + ": --adapt must be auto or none");
+  q.adapt = mode == "none" ? QuadOptions::Adapt::None : QuadOptions::Adapt::Auto;
+  if (a.has("--max-edge")) {
+    q.max_edge = a.getDouble("--max-edge", 0.0);
+    if (!(q.max_edge > 0) || !std::isfinite(q.max_edge)) throw InputError(std::string(cmd) + ": --max-edge must be a positive length");
+    if (q.adapt == QuadOptions::Adapt::None) throw InputError(std::string(cmd) + ": --max-edge needs --adapt auto");
+  }
 }
 
 MapRequest mapRequest(const Args& a, const std::string& input) {

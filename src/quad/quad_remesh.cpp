@@ -3,9 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <tuple>
 
 #include "slitmap/util/error.h"
+#include "slitmap/quad/adaptive_grid.h"
 #include "slitmap/quad/grid_spacing.h"
 #include "slitmap/quad/pole_cap.h"
 
@@ -20,9 +22,16 @@ double surfaceArea(const TriMesh& M) {
   return a;
 }
 
-}  // namespace
+// The refinement asked of buildQuadGrid: none (levels 0), or faces whose size (mesh units) or
+// deviation from the input (relative to the bounding-box diagonal) exceeds `above`.
+struct RefineTarget {
+  int levels = 0;
+  double above = 0;
+  bool deviation = false;
+};
 
-QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
+QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt,
+                       const RefineTarget& target) {
   if (opt.quads < 0 || opt.edge_length < 0 || !std::isfinite(opt.edge_length))
     throw InputError("quad: --quads and --edge-length must be positive");
   if (opt.quads > 50000000) throw InputError("quad: --quads " + std::to_string(opt.quads) + " is absurd (at most 50,000,000)");
@@ -187,10 +196,6 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   }
   levels.push_back({u_bottom, {}});
   // Rows: each band split into an integer number of near-square rows.
-  QuadMesh Q;
-  Q.columns = m;
-  Q.slit_ends_exact = ends_exact;
-  Q.slit_ends_snapped = ends_snapped;
   std::vector<double> row_u;
   std::vector<int> row_level;  // index into levels, or -1 for an in-between row
   for (size_t b = 0; b + 1 < levels.size(); ++b) {
@@ -205,53 +210,155 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   row_u.push_back(u_bottom);
   row_level.push_back(int(levels.size()) - 1);
   const int R = int(row_u.size());
-  Q.rows = R;
 
-  // Per slit row: which columns lie strictly inside a slit (two vertex copies), and the level
-  // of each column's vertex (its slit's own level on a snapped row).
-  std::vector<std::vector<char>> inside(size_t(R), std::vector<char>(size_t(m), 0));
-  std::vector<std::vector<double>> vertex_u{static_cast<size_t>(R)};
+  // Per slit row: the level of each column's vertex and of each edge between columns (its
+  // slit's own level on a snapped row), and which horizontal edges are slits.
+  std::vector<std::vector<double>> vertex_u(static_cast<size_t>(R)), edge_u(static_cast<size_t>(R));
+  LatticeGrid G;
+  G.columns = m;
+  G.rows = R - 1;
+  G.levels = target.levels;
+  G.hedge.assign(size_t(R) * size_t(m), LatticeGrid::Interior);
+  for (int j = 0; j < m; ++j) {
+    G.hedge[size_t(j)] = pole_top ? LatticeGrid::Fixed : LatticeGrid::Free;
+    G.hedge[size_t(R - 1) * size_t(m) + size_t(j)] = pole_bottom ? LatticeGrid::Fixed : LatticeGrid::Free;
+  }
   for (int r = 0; r < R; ++r) {
     vertex_u[size_t(r)].assign(size_t(m), row_u[size_t(r)]);
+    edge_u[size_t(r)].assign(size_t(m), row_u[size_t(r)]);
     if (row_level[size_t(r)] < 0) continue;
     for (int k : levels[size_t(row_level[size_t(r)])].slits) {
       const auto [js, je] = slitColumns(k);
       for (long j = js; j <= je; ++j) {
         const size_t jj = size_t(((j % m) + m) % m);
-        if (j > js && j < je) inside[size_t(r)][jj] = 1;
         vertex_u[size_t(r)][jj] = S.level[size_t(k)];
+        if (j < je) {
+          edge_u[size_t(r)][jj] = S.level[size_t(k)];
+          if (r > 0 && r < R - 1) G.hedge[size_t(r) * size_t(m) + jj] = LatticeGrid::Free;
+        }
       }
     }
   }
-  // Vertices: id[r][j][side], side 1 = the copy facing up (larger V, smaller u).
-  std::vector<std::array<int, 2>> id(size_t(R) * size_t(m), {-1, -1});
+  // Lattice point -> slit coordinates: v linear between columns, u linear between rows (on a
+  // row, the level of the vertex or edge it lies on). Slit rows are probed on the side of the
+  // copy, gamma_0 / gamma_1 just inside the rectangle.
+  const long Sc = G.scale(), Pl = G.period(), Yl = long(R - 1) * Sc;
   const double delta = 1e-7 * std::min(col_v[1] - col_v[0], H);
-  auto addVertex = [&](double u, double v, double u_probe) {
-    const DomainHit h = loc.locate(u_probe, v);
+  auto rowLevel = [&](long r, long x) {
+    const size_t j = size_t(x / Sc);
+    return x % Sc == 0 ? vertex_u[size_t(r)][j] : edge_u[size_t(r)][j];
+  };
+  auto domainPoint = [&](long x, long y, int side, double& u, double& v, double& probe) {
+    x %= Pl;
+    const size_t j = size_t(x / Sc);
+    v = col_v[j] + double(x % Sc) / double(Sc) * (col_v[j + 1] - col_v[j]);
+    const long r = y / Sc;
+    const double fy = double(y % Sc) / double(Sc);
+    u = fy == 0 ? rowLevel(r, x) : (1 - fy) * rowLevel(r, x) + fy * rowLevel(r + 1, x);
+    probe = side == 1 ? u + delta : side == 2 ? u - delta : y == 0 ? u - delta : y == Yl ? u + delta : u;
+  };
+  std::map<std::tuple<long, long, int>, Eigen::Vector3d> position_cache;
+  auto position = [&](long x, long y, int side) {
+    const auto key = std::make_tuple(x % Pl, y, side);
+    const auto it = position_cache.find(key);
+    if (it != position_cache.end()) return it->second;
+    double u, v, probe;
+    domainPoint(x, y, side, u, v, probe);
+    const DomainHit h = loc.locate(probe, v);
+    if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
+    return position_cache.emplace(key, loc.point(h)).first->second;
+  };
+  // A lattice square's corner points, taken on the square's own side of a slit row.
+  auto squareCorners = [&](long x0, long y0, long x1, long y1) {
+    auto side = [&](long x, long y, bool top) {
+      if (y % Sc != 0 || y == 0 || y == Yl) return 0;
+      const long r = y / Sc, j = (x % Pl) / Sc;
+      const bool copies = x % Sc != 0 ? G.edge(r, j) == LatticeGrid::Free
+                                      : G.edge(r, j - 1) == LatticeGrid::Free && G.edge(r, j) == LatticeGrid::Free;
+      return copies ? (top ? 2 : 1) : 0;
+    };
+    return std::array<Eigen::Vector3d, 4>{position(x0, y0, side(x0, y0, true)), position(x1, y0, side(x1, y0, true)),
+                                          position(x1, y1, side(x1, y1, false)), position(x0, y1, side(x0, y1, false))};
+  };
+  // The surface size of a lattice square: its longest side or half-diagonal (times sqrt 2).
+  auto squareSize = [&](long x0, long y0, long x1, long y1) {
+    const std::array<Eigen::Vector3d, 4> p = squareCorners(x0, y0, x1, y1);
+    double s = std::max((p[0] - p[2]).norm(), (p[1] - p[3]).norm()) / std::sqrt(2.0);
+    for (int k = 0; k < 4; ++k) s = std::max(s, (p[k] - p[(k + 1) % 4]).norm());
+    return s;
+  };
+  // The deviation of a lattice square from the input: the bilinear patch of its corners at
+  // the centre and the edge midpoints (a hair inside) against the surface point with the same
+  // slit coordinates, relative to the bounding-box diagonal.
+  Eigen::Vector3d bb_lo = Eigen::Vector3d::Constant(INFINITY), bb_hi = -bb_lo;
+  if (target.deviation)
+    for (auto vh : M.vertices()) {
+      const auto& p = M.point(vh);
+      bb_lo = bb_lo.cwiseMin(Eigen::Vector3d(p[0], p[1], p[2]));
+      bb_hi = bb_hi.cwiseMax(Eigen::Vector3d(p[0], p[1], p[2]));
+    }
+  const double diag = target.deviation ? (bb_hi - bb_lo).norm() : 1.0;
+  auto squareDeviation = [&](long x0, long y0, long x1, long y1) {
+    const std::array<Eigen::Vector3d, 4> p = squareCorners(x0, y0, x1, y1);
+    const double st[5][2] = {{0.5, 0.5}, {0.5, 1e-6}, {1 - 1e-6, 0.5}, {0.5, 1 - 1e-6}, {1e-6, 0.5}};
+    double d = 0;
+    for (const auto& w : st) {
+      const double x = double(x0) + w[0] * double(x1 - x0), y = double(y0) + w[1] * double(y1 - y0);
+      const long xi = long(std::floor(x)), yi = long(std::floor(y));
+      // u, v bilinear between the lattice points around (x, y)
+      double u00, v00, pr, u10, v10, u01, v01, u11, v11;
+      domainPoint(xi, yi, 0, u00, v00, pr);
+      domainPoint(xi + 1, yi, 0, u10, v10, pr);
+      domainPoint(xi, yi + 1, 0, u01, v01, pr);
+      domainPoint(xi + 1, yi + 1, 0, u11, v11, pr);
+      if (v10 < v00) v10 += kTwoPi;
+      if (v11 < v01) v11 += kTwoPi;
+      const double fx = x - double(xi), fy = y - double(yi);
+      const double u = (1 - fy) * ((1 - fx) * u00 + fx * u10) + fy * ((1 - fx) * u01 + fx * u11);
+      double v = (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
+      v -= kTwoPi * std::floor(v / kTwoPi);
+      const DomainHit h = loc.locate(u, v);
+      if (h.face < 0) continue;
+      const Eigen::Vector3d b = (1 - w[0]) * (1 - w[1]) * p[0] + w[0] * (1 - w[1]) * p[1] + w[0] * w[1] * p[2] + (1 - w[0]) * w[1] * p[3];
+      d = std::max(d, (b - loc.point(h)).norm());
+    }
+    return d / diag;
+  };
+  const LatticeFaceSize measure = target.deviation ? LatticeFaceSize(squareDeviation) : LatticeFaceSize(squareSize);
+  const double refine_above = target.above;
+  QuadMesh Q;
+  Q.columns = m;
+  Q.rows = R;
+  Q.slit_ends_exact = ends_exact;
+  Q.slit_ends_snapped = ends_snapped;
+  const AdaptiveGrid L = target.levels > 0 ? refineLatticeGrid(G, measure, refine_above, 60000000L)
+                                           : refineLatticeGrid(G, squareSize, INFINITY, 60000000L);
+  Q.adapt.adapted = target.levels > 0;
+  Q.adapt.refined = L.refined;
+  Q.adapt.turns = L.turns;
+  Q.adapt.passes = L.passes;
+  Q.adapt.levels = L.levels_used;
+  Q.adapt.base_quads = long(R - 1) * m;
+  Q.adapt.target = target.levels > 0 ? refine_above : 0;
+  Q.adapt.by_deviation = target.deviation;
+  for (const LatticePoint& p : L.points) {
+    double u, v, probe;
+    domainPoint(p.x, p.y, p.side, u, v, probe);
+    const DomainHit h = loc.locate(probe, v);
     if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
     Q.points.push_back(loc.point(h));
     Q.tau.emplace_back(u, v);
-    return int(Q.points.size()) - 1;
+  }
+  Q.quads = L.quads;
+  // The vertex of base row r, column j (rows 0 and R - 1 have no copies).
+  auto rowVertex = [&](int r, size_t j) {
+    const LatticePoint key{long(j) * Sc, long(r) * Sc, 0};
+    const auto it = std::lower_bound(L.points.begin(), L.points.end(), key, [](const LatticePoint& a, const LatticePoint& b) {
+      return std::tie(a.y, a.x, a.side) < std::tie(b.y, b.x, b.side);
+    });
+    if (it == L.points.end() || it->x != key.x || it->y != key.y) throw InternalError("quad: a cap row vertex is missing");
+    return int(it - L.points.begin());
   };
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < m; ++j) {
-      const double u = vertex_u[size_t(r)][size_t(j)], v = col_v[size_t(j)];
-      auto& ids = id[size_t(r) * size_t(m) + size_t(j)];
-      // Boundary rows are probed just inside the rectangle.
-      const double probe = r == 0 ? u - delta : r == R - 1 ? u + delta : u;
-      if (inside[size_t(r)][size_t(j)]) {
-        ids[0] = addVertex(u, v, u + delta);  // lower side (larger u)
-        ids[1] = addVertex(u, v, u - delta);  // upper side
-      } else {
-        ids[0] = ids[1] = addVertex(u, v, probe);
-      }
-    }
-  for (int r = 0; r + 1 < R; ++r)
-    for (int j = 0; j < m; ++j) {
-      const int j1 = (j + 1) % m;
-      Q.quads.push_back({id[size_t(r) * size_t(m) + size_t(j)][1], id[size_t(r) * size_t(m) + size_t(j1)][1],
-                         id[size_t(r + 1) * size_t(m) + size_t(j1)][0], id[size_t(r + 1) * size_t(m) + size_t(j)][0]});
-    }
   Q.grid_quads = Q.quads.size();
   // Pole caps (pole_cap.h). The grid quads run along row 0 with increasing j and along the
   // last row with decreasing j; a cap runs along its row the other way. The cap's disk is
@@ -263,7 +370,7 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     std::vector<double> angle(static_cast<size_t>(m));
     for (int w = 0; w < m; ++w) {
       const size_t j = size_t(((top ? m - w : w) % m + m) % m);
-      ring[size_t(w)] = id[size_t(r) * size_t(m) + j][0];
+      ring[size_t(w)] = rowVertex(r, j);
       angle[size_t(w)] = top ? (w == 0 ? 0.0 : kTwoPi - col_v[j]) : col_v[j];
     }
     QuadMesh::Cap info;
@@ -294,6 +401,84 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   if (pole_top) cap(*pole_top, 0, true);
   if (pole_bottom) cap(*pole_bottom, R - 1, false);
   return Q;
+}
+
+// p-th quantile of the grid quads' sides (all) and of their longest sides, on the surface.
+struct SideStats {
+  double p5 = 0, p50_longest = 0, p95 = 0, p95_longest = 0;
+};
+SideStats sideStats(const QuadMesh& Q) {
+  std::vector<double> sides, longest;
+  for (size_t f = 0; f < Q.grid_quads; ++f) {
+    double l = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double s = (Q.points[size_t(Q.quads[f][size_t(k)])] - Q.points[size_t(Q.quads[f][size_t((k + 1) % 4)])]).norm();
+      sides.push_back(s);
+      l = std::max(l, s);
+    }
+    longest.push_back(l);
+  }
+  SideStats st;
+  if (sides.empty()) return st;
+  auto q = [](std::vector<double>& x, double p) {
+    const size_t k = std::min(x.size() - 1, size_t(p * double(x.size())));
+    std::nth_element(x.begin(), x.begin() + long(k), x.end());
+    return x[k];
+  };
+  st.p5 = q(sides, 0.05);
+  st.p95 = q(sides, 0.95);
+  st.p50_longest = q(longest, 0.5);
+  st.p95_longest = q(longest, 0.95);
+  return st;
+}
+
+}  // namespace
+
+QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt) {
+  if (!(opt.max_edge >= 0) || !std::isfinite(opt.max_edge)) throw InputError("quad: --max-edge must be positive");
+  QuadMesh plain = buildQuadGrid(M, S, loc, opt, {});
+  const SideStats before = sideStats(plain);
+  const double spread = before.p50_longest > 0 ? before.p95_longest / before.p50_longest : 1;
+  auto record = [&](QuadMesh& Q) {
+    const SideStats after = sideStats(Q);
+    Q.adapt.spread_before = spread;
+    Q.adapt.spread_after = after.p50_longest > 0 ? after.p95_longest / after.p50_longest : 1;
+    Q.adapt.edge_p5_before = before.p5;
+    Q.adapt.edge_p95_before = before.p95;
+    Q.adapt.edge_p5_after = after.p5;
+    Q.adapt.edge_p95_after = after.p95;
+  };
+  if (opt.adapt == QuadOptions::Adapt::None || (opt.max_edge == 0 && spread <= kAdaptSpread)) {
+    record(plain);
+    return plain;
+  }
+  if (opt.max_edge > 0) {
+    QuadMesh Q = buildQuadGrid(M, S, loc, opt, {kMaxEdgeLevels, opt.max_edge, false});
+    record(Q);
+    return Q;
+  }
+  // Auto: the base grid takes kAdaptBase of the request; faces deviating from the input by
+  // more than tau are refined, tau searched (bisection in log) so the total meets the request.
+  const double want = double(plain.quads.size());
+  QuadOptions base = opt;
+  base.edge_length = 0;
+  base.quads = std::max(16L, long(std::lround(want * kAdaptBase)));
+  double lo = std::log(1e-4), hi = std::log(0.2);
+  QuadMesh best;
+  double best_err = INFINITY;
+  for (int it = 0; it < 10; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const RefineTarget rt{kAdaptLevels, std::exp(mid), true};
+    QuadMesh Q = buildQuadGrid(M, S, loc, base, rt);
+    const double n = double(Q.quads.size());
+    if (std::abs(n - want) < best_err) {
+      best_err = std::abs(n - want);
+      best = std::move(Q);
+    }
+    (n > want ? lo : hi) = mid;
+  }
+  record(best);
+  return best;
 }
 
 QuadRemeshResult quadRemeshFewestFlips(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, QuadOptions opt,

@@ -26,6 +26,19 @@ struct QuadMesh {
   int columns = 0, rows = 0;
   long irregular_vertices = 0;              // valence != 4 at interior vertices
   long slit_ends_exact = 0, slit_ends_snapped = 0;  // slit ends on a column through them / snapped
+  // Local refinement (adaptive_grid.h). The spread is p95 / p50 of the grid quads' longest
+  // sides on the surface, of the square grid at the requested count (before) and of this mesh.
+  struct Adaptation {
+    bool adapted = false;
+    long refined = 0, turns = 0, passes = 0;  // squares split in four; corner templates; pass splits
+    int levels = 0;
+    long base_quads = 0;                      // the base grid's quads (before refinement)
+    double target = 0;                        // faces above it were refined: deviation / diagonal, or size (mesh units)
+    bool by_deviation = false;
+    double spread_before = 0, spread_after = 0;
+    double edge_p5_before = 0, edge_p95_before = 0, edge_p5_after = 0, edge_p95_after = 0;  // quad sides, mesh units
+  };
+  Adaptation adapt;
 };
 
 // Corner slit coordinates of quad f with v unwrapped to corner 0's period.

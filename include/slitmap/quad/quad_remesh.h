@@ -42,7 +42,24 @@ struct QuadOptions {
   double grading = 0;        // 0: rows and columns evenly spaced (square quads); > 0: graded
                              // by the conformal factor (grid_spacing.h)
   std::vector<Pole> poles;   // punctures among gamma_0 / gamma_1: closed with a cap (above)
+  // Local refinement (adaptive_grid.h): Auto refines when the square grid's quad sizes on the
+  // surface spread more than kAdaptSpread (p95 / p50 of the longest sides), or always when
+  // max_edge is set; None keeps the tensor grid.
+  enum class Adapt { Auto, None } adapt = Adapt::Auto;
+  double max_edge = 0;       // > 0: refine every quad longer than this (mesh units); 0: auto target
 };
+
+// Auto refinement: when p95 / p50 of the square grid's longest quad sides exceeds
+// kAdaptSpread. The base grid then takes kAdaptBase of the requested count and every face
+// whose deviation from the input exceeds tau is refined, at most kAdaptLevels times (4x
+// finer), tau searched so the total meets the request: refinement goes where the quads
+// miss the surface, not merely where they are large, which keeps the transitions (two
+// irregular vertices each) few. --max-edge refines by size instead, up to kMaxEdgeLevels
+// (16x finer).
+inline constexpr double kAdaptSpread = 4.0;
+inline constexpr double kAdaptBase = 0.8;
+inline constexpr int kAdaptLevels = 2;
+inline constexpr int kMaxEdgeLevels = 4;
 
 // Throws InputError for a non-positive or absurd density.
 QuadMesh quadRemesh(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadOptions& options);
