@@ -321,16 +321,37 @@ Cage buildCageChoosingGrading(const TriMesh& M, const SlitMap& S, const DomainLo
                               const std::vector<double>& gradings, const CageOptions& opt) {
   if (gradings.empty()) throw InternalError("buildCageChoosingGrading: no grading given");
   Cage best;
-  bool have = false;
-  for (double g : gradings) {
-    qo.grading = g;
-    Cage c = buildCage(M, S, loc, quadRemesh(M, S, loc, qo), opt);
-    c.grading = g;
+  bool have = false, refined = false;
+  CageDeviation unrefined;
+  bool have_unrefined = false;
+  auto consider = [&](Cage&& c) {
+    if (!c.quads.adapt.adapted && (!have_unrefined || c.fitted.rms < unrefined.rms)) {
+      unrefined = c.fitted;
+      have_unrefined = true;
+    }
     if (!have || c.fitted.rms < best.fitted.rms) {
       best = std::move(c);
       have = true;
     }
+  };
+  for (double g : gradings) {
+    qo.grading = g;
+    const QuadMesh q = quadRemesh(M, S, loc, qo);
+    const bool adapted = q.adapt.adapted;
+    Cage c = buildCage(M, S, loc, q, opt);
+    c.grading = g;
+    consider(std::move(c));
+    if (!adapted) continue;
+    refined = true;
+    QuadOptions plain = qo;
+    plain.adapt = QuadOptions::Adapt::None;
+    plain.max_edge = 0;
+    Cage u = buildCage(M, S, loc, quadRemesh(M, S, loc, plain), opt);
+    u.grading = g;
+    consider(std::move(u));
   }
+  best.compared_unadapted = refined;
+  best.fitted_unadapted = unrefined;
   return best;
 }
 

@@ -26,6 +26,9 @@ void printCageHelp() {
       "  --grade G|auto   grade rows and columns by the conformal factor, 0..4 (0: the square\n"
       "                   quad remesh; 1: about even spacing on the surface); auto (default)\n"
       "                   fits both 0 and 1 and keeps the lower area-weighted RMS\n"
+      "  --adapt auto|none  locally refined cage grid where the quads miss the surface (as for\n"
+      "                   quad); auto (default) also fits the unrefined grid and keeps the better\n"
+      "  --max-edge L     refine every cage face longer than L (mesh units)\n"
       "  --no-fit         keep the quad vertices as control points\n"
       "  --limit FILE     also write the limit surface tessellated at --level K (default 3)\n"
       "  --displacement FILE.exr  bake the scan detail the limit surface misses: per texel of the\n"
@@ -78,6 +81,7 @@ CageRequest cageRequest(const Args& a, const std::string& input, bool displaceme
   req.check_level = a.getInt("--level", 3);
   if (req.check_level < 0 || req.check_level > 6) throw InputError("cage: --level must be between 0 and 6");
   req.gradings = gradingsFrom(a, "cage", kDefaultCageGradings);
+  adaptFrom(a, "cage", req.quads);
   req.map = mapRequest(a, input);
   req.cage.fit = !a.has("--no-fit");
   req.displacement = displacement;
@@ -96,7 +100,7 @@ CageRequest cageRequest(const Args& a, const std::string& input, bool displaceme
 
 int cmdCage(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade",
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade", "--adapt", "--max-edge",
                  "--displacement", "--displacement-mode", "--size", "--layout", "--slit-gap", "--displaced", "--threads"});
   Args a("cage", argv, values, {"--quiet", "--no-fit", "--allow-external-files"});
   if (a.help()) {

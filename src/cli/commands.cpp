@@ -107,7 +107,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "  --adapt auto|none  local refinement where the grid's quads are large on the surface\n"
                 "                     (2:1 quadtree steps closed by pass and corner templates; each\n"
                 "                     corner adds one valence-3 and one valence-5 vertex); auto\n"
-                "                     (default): when p95/p50 of the square grid's quad sizes exceeds 4\n"
+                "                     (default): when p95/p50 of the square grid's quad sizes exceeds 5\n"
                 "  --max-edge L       refine every quad longer than L (mesh units; up to 16x finer)\n"
                 "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
                 kCommonHelp);

@@ -54,6 +54,8 @@ nlohmann::json cageReport(const CageRequest& req, const CageJobResult& R, const 
                {"grading", c.grading},
                {"deviation_fitted", {{"rms", c.fitted.rms}, {"max", c.fitted.max}, {"rms_per_sample", c.fitted.rms_per_sample}}},
                {"deviation_unfitted", {{"rms", c.unfitted.rms}, {"max", c.unfitted.max}, {"rms_per_sample", c.unfitted.rms_per_sample}}},
+               {"adapt", adaptReport(c.quads.adapt)},
+               {"deviation_fitted_unadapted", c.compared_unadapted ? nlohmann::json{{"rms", c.fitted_unadapted.rms}, {"max", c.fitted_unadapted.max}, {"rms_per_sample", c.fitted_unadapted.rms_per_sample}} : nlohmann::json()},
                {"scheme", "catmark"},
                {"boundary_interpolation", "edge_and_corner"}};
   if (!req.displacement) return j;

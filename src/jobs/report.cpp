@@ -207,6 +207,20 @@ std::string mapSummary(const MapResult& R) {
   return o.str();
 }
 
+nlohmann::json adaptReport(const QuadMesh::Adaptation& a) {
+  return {{"adapted", a.adapted},
+          {"refined_cells", a.refined},
+          {"corner_templates", a.turns},
+          {"pass_splits", a.passes},
+          {"levels", a.levels},
+          {"base_quads", a.base_quads},
+          {"target", a.target},
+          {"target_kind", a.by_deviation ? "deviation_rel" : "edge_length"},
+          {"size_spread_p95_p50", {{"before", a.spread_before}, {"after", a.spread_after}}},
+          {"edge_length_p5_p95",
+           {{"before", {a.edge_p5_before, a.edge_p95_before}}, {"after", {a.edge_p5_after, a.edge_p95_after}}}}};
+}
+
 nlohmann::json quadReport(const QuadRemeshResult& rr) {
   const QuadMesh& q = rr.quads;
   const QuadQuality& qq = rr.quality;
@@ -223,7 +237,11 @@ nlohmann::json quadReport(const QuadRemeshResult& rr) {
           {"degenerate", qq.degenerate},
           {"nonmanifold", qq.nonmanifold},
           {"grading", rr.grading},
-          {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}}};
+          {"slit_ends", {{"exact", q.slit_ends_exact}, {"snapped", q.slit_ends_snapped}}},
+          {"irregular", {{"slit_ends", q.slit_ends_exact + q.slit_ends_snapped},
+                         {"caps", 4 * long(q.caps.size())},
+                         {"transitions", 2 * q.adapt.turns}}},
+          {"adapt", adaptReport(q.adapt)}};
 }
 
 }  // namespace slitmap

@@ -54,13 +54,18 @@ struct Cage {
   double solve_residual = 0;
   long samples = 0;
   double grading = 0;  // of the quad remesh the cage was built on
+  // When a candidate grid was locally refined (quads.adapt): the best fitted deviation of the
+  // unrefined grids at the same gradings, which were fitted too.
+  bool compared_unadapted = false;
+  CageDeviation fitted_unadapted;
 };
 
 Cage buildCage(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, const QuadMesh& quads,
                const CageOptions& options);
 
 // The cage on the quad remesh (options `quads`, poles) at each of `gradings`, keeping the
-// one with the lowest fitted area-weighted RMS (the first on ties).
+// one with the lowest fitted area-weighted RMS (the first on ties). Where the remesh is
+// locally refined (QuadOptions::adapt), the unrefined grid is fitted as well and competes.
 Cage buildCageChoosingGrading(const TriMesh& mesh, const SlitMap& map, const DomainLocator& locator, QuadOptions quads,
                               const std::vector<double>& gradings, const CageOptions& options);
 

@@ -14,6 +14,8 @@ nlohmann::json mapReport(const MapResult& result, const Progress& progress);
 
 // The "quad" section of the quad report: counts, angles, distances, grading, slit ends.
 nlohmann::json quadReport(const QuadRemeshResult& result);
+// The local refinement of a quad remesh or cage grid (QuadMesh::Adaptation).
+nlohmann::json adaptReport(const QuadMesh::Adaptation& adaptation);
 
 // Appends "timing_s" and "peak_memory_mb".
 void addRunStats(nlohmann::json& report, const Progress& progress);

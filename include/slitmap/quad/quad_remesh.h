@@ -56,7 +56,7 @@ struct QuadOptions {
 // miss the surface, not merely where they are large, which keeps the transitions (two
 // irregular vertices each) few. --max-edge refines by size instead, up to kMaxEdgeLevels
 // (16x finer).
-inline constexpr double kAdaptSpread = 4.0;
+inline constexpr double kAdaptSpread = 5.0;
 inline constexpr double kAdaptBase = 0.8;
 inline constexpr int kAdaptLevels = 2;
 inline constexpr int kMaxEdgeLevels = 4;
