@@ -1,5 +1,6 @@
 // Quad remesh: exact grids on conformally trivial domains, irregular vertices only at slit
 // ends, manifold and unflipped on the samples and the corpus, bad densities refused.
+#include <algorithm>
 #include <cmath>
 
 #include "map_fixture.h"
@@ -255,13 +256,15 @@ TEST(Quad, BadDensitiesAreRefused) {
   EXPECT_THROW(quadRemesh(m.mesh, m.map, loc, o), InputError);
   auto dir = tempDir("quad_cli");
   for (const char* args : {"--quads 0", "--edge-length -1", "--quads 1000000000", "--quads 10 --edge-length 0.1",
-                           "--grade -1", "--grade 5", "--grade x"}) {
+                           "--grade -1", "--grade 5", "--grade x", "--adapt yes", "--adapt", "--max-edge 0",
+                           "--max-edge -2", "--max-edge nan", "--max-edge x", "--max-edge 0.1 --adapt none"}) {
     RunResult r = runCli("quad " + std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj -o " +
                          (dir / "q.obj").string() + " --quiet " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "q.obj"));
   }
-  for (const char* args : {"--quads 0", "--quads -3", "--grade 9", "--grade abc", "--level 7"}) {
+  for (const char* args : {"--quads 0", "--quads -3", "--grade 9", "--grade abc", "--level 7", "--adapt 1", "--max-edge -1"}) {
     RunResult r = runCli("cage " + std::string(SLITMAP_SOURCE_DIR) + "/samples/planar_three_holes.obj -o " +
                          (dir / "c.obj").string() + " --quiet " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
@@ -295,14 +298,87 @@ TEST(Quad, CorpusScansGiveManifoldUnflippedQuads) {
                 f, qq.quads, qq.irregular_vertices, r.surface.topology.loops.size() - 2, qq.angle_min, qq.angle_mean,
                 qq.angle_max, qq.flipped, qq.degenerate, qq.rms_distance, qq.hausdorff);
     EXPECT_EQ(qq.nonmanifold, 0) << f;
-    // Slit ends (two per slit) and the four corners of each pole cap; holes kept, punctures closed.
+    // Slit ends (two per slit) and the four corners of each pole cap, plus at most two per
+    // corner template where the grid is refined (the bunny); holes kept, punctures closed.
     const long poles = long(r.surface.topology.poles.size()), slits = long(r.surface.topology.loops.size()) - 2;
-    EXPECT_EQ(qq.irregular_vertices, 2 * slits + 4 * poles) << f;
+    if (q.adapt.adapted) {
+      EXPECT_GE(qq.irregular_vertices, 2 * slits + 4 * poles) << f;
+      EXPECT_LE(qq.irregular_vertices, 2 * slits + 4 * poles + 2 * q.adapt.turns) << f;
+    } else {
+      EXPECT_EQ(qq.irregular_vertices, 2 * slits + 4 * poles) << f;
+    }
+    EXPECT_EQ(q.adapt.adapted, std::string(f) == "stanford_bun_zipper.ply") << f << " spread " << q.adapt.spread_before;
     EXPECT_EQ(boundaryLoopCount(q), long(r.surface.topology.loops.size()) - poles) << f;
     EXPECT_EQ(qq.flipped, 0) << f << " at " << density;
     EXPECT_EQ(qq.degenerate, 0) << f << " at " << density;
     }
   }
+}
+
+TEST(Quad, LocalRefinementBringsTheBunnyOntoTheScan) {
+  // The bunny's conformal map crushes its body and ears: square quads there span a large part
+  // of the surface (max deviation 0.12 of the diagonal at 8000 quads). Local refinement puts
+  // quads where they miss the surface: the bar is QuadriFlow's max (3.1e-2) with RMS
+  // <= 8e-4; the irregular vertices (slit ends + two per corner template) stay under
+  // QuadriFlow's 130 at the same count.
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  const MapResult r = mapCorpus("stanford_bun_zipper.ply");
+  const TriMesh& M = r.surface.clean.mesh;
+  DomainLocator loc(M, r.map);
+  QuadOptions o;
+  o.quads = 8000;
+  o.poles = r.surface.topology.poles;
+  const QuadMesh q = quadRemesh(M, r.map, loc, o);
+  const QuadQuality qq = measureQuads(q, M, loc);
+  o.adapt = QuadOptions::Adapt::None;
+  const QuadMesh plain = quadRemesh(M, r.map, loc, o);
+  const QuadQuality pq = measureQuads(plain, M, loc);
+  std::printf("bunny 8000: adapted %ld quads, irregular %ld (turns %ld), angle %.1f, aspect %.2f, RMS %.2e max %.2e; "
+              "tensor grid RMS %.2e max %.2e; spread %.1f -> %.1f\n",
+              qq.quads, qq.irregular_vertices, q.adapt.turns, qq.angle_min, qq.aspect_mean, qq.rms_distance, qq.hausdorff,
+              pq.rms_distance, pq.hausdorff, q.adapt.spread_before, q.adapt.spread_after);
+  ASSERT_TRUE(q.adapt.adapted);
+  EXPECT_NEAR(double(qq.quads), 8000.0, 400.0);
+  EXPECT_LE(qq.hausdorff, 3.1e-2);
+  EXPECT_LE(qq.rms_distance, 8e-4);
+  EXPECT_LT(qq.hausdorff, 0.33 * pq.hausdorff);
+  EXPECT_LE(qq.irregular_vertices, 130);
+  EXPECT_GE(qq.angle_min, 24.0);
+  EXPECT_EQ(qq.flipped, 0);
+  EXPECT_EQ(qq.nonmanifold, 0);
+  EXPECT_EQ(qq.degenerate, 0);
+  EXPECT_EQ(boundaryLoopCount(q), long(r.surface.topology.loops.size()));
+  // Deterministic.
+  o.adapt = QuadOptions::Adapt::Auto;
+  const QuadMesh again = quadRemesh(M, r.map, loc, o);
+  EXPECT_EQ(again.quads, q.quads);
+  EXPECT_EQ(again.points, q.points);
+}
+
+TEST(Quad, MaxEdgeRefinesLongQuads) {
+  // --max-edge L: quads longer than L are split (up to 16x), so the long tail goes; the
+  // result stays manifold with its holes.
+  auto m = mapMesh(makeFaceShell(20000, 7));
+  DomainLocator loc(m.mesh, m.map);
+  QuadOptions o;
+  o.quads = 600;
+  o.adapt = QuadOptions::Adapt::None;
+  const QuadMesh plain = quadRemesh(m.mesh, m.map, loc, o);
+  o.adapt = QuadOptions::Adapt::Auto;
+  o.max_edge = 0.5 * plain.adapt.edge_p95_before;
+  const QuadMesh q = quadRemesh(m.mesh, m.map, loc, o);
+  const QuadQuality qq = measureQuads(q, m.mesh, loc);
+  EXPECT_TRUE(q.adapt.adapted);
+  EXPECT_GT(q.adapt.refined, 0);
+  double longest = 0;
+  for (size_t f = 0; f < q.grid_quads; ++f)
+    for (int k = 0; k < 4; ++k)
+      longest = std::max(longest, (q.points[size_t(q.quads[f][size_t(k)])] - q.points[size_t(q.quads[f][size_t((k + 1) % 4)])]).norm());
+  EXPECT_LT(q.adapt.edge_p95_after, q.adapt.edge_p95_before);
+  EXPECT_LE(longest, 1.5 * o.max_edge);  // a refined square's sides: at most its longest/diagonal bound
+  EXPECT_EQ(qq.nonmanifold, 0);
+  EXPECT_EQ(qq.flipped, 0);
+  EXPECT_EQ(boundaryLoopCount(q), boundaryLoopCount(plain));
 }
 
 TEST(Quad, CrowdedScansGetUnflippedQuadsByGrading) {

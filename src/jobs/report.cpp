@@ -209,6 +209,7 @@ std::string mapSummary(const MapResult& R) {
 
 nlohmann::json adaptReport(const QuadMesh::Adaptation& a) {
   return {{"adapted", a.adapted},
+          {"skipped", a.skipped.empty() ? nlohmann::json() : nlohmann::json(a.skipped)},
           {"refined_cells", a.refined},
           {"corner_templates", a.turns},
           {"pass_splits", a.passes},

@@ -236,8 +236,16 @@ py::object atlasArrays(const py::object& V, const py::object& F, const py::objec
   return ns(d);
 }
 
+// "auto" | "none" -> QuadOptions::Adapt.
+QuadOptions::Adapt parseAdapt(const py::object& adapt) {
+  if (!py::isinstance<py::str>(adapt)) throw InputError("adapt must be 'auto' or 'none'");
+  const std::string s = adapt.cast<std::string>();
+  if (s != "auto" && s != "none") throw InputError("adapt must be 'auto' or 'none'");
+  return s == "none" ? QuadOptions::Adapt::None : QuadOptions::Adapt::Auto;
+}
+
 py::object quadArrays(const py::object& V, const py::object& F, long quads, const py::object& grade, const py::object& outer,
-                      const py::object& inner) {
+                      const py::object& inner, const py::object& adapt) {
   const MapRequest req = mapRequest(V, F, py::none(), py::none(), outer, inner, 0.0);
   if (quads <= 0) throw InputError("quads must be positive");
   std::vector<double> gradings = kAutoQuadGradings;
@@ -249,6 +257,7 @@ py::object quadArrays(const py::object& V, const py::object& F, long quads, cons
   }
   for (double g : gradings)
     if (!(g >= 0 && g <= 4)) throw InputError("grade must be between 0 and 4, or 'auto'");
+  const QuadOptions::Adapt adapt_mode = parseAdapt(adapt);
   Progress progress(true);
   MapResult r;
   QuadRemeshResult q;
@@ -258,6 +267,7 @@ py::object quadArrays(const py::object& V, const py::object& F, long quads, cons
     const DomainLocator loc(r.surface.clean.mesh, r.map);
     QuadOptions qo;
     qo.quads = quads;
+    qo.adapt = adapt_mode;
     qo.poles = r.surface.topology.poles;
     q = quadRemeshFewestFlips(r.surface.clean.mesh, r.map, loc, qo, gradings);
   }
@@ -280,10 +290,12 @@ py::object quadArrays(const py::object& V, const py::object& F, long quads, cons
 }
 
 py::object cageArrays(const py::object& V, const py::object& F, long quads, bool fit, const py::object& displacement, int size,
-                      const std::string& layout, const py::object& outer, const py::object& inner, int threads) {
+                      const std::string& layout, const py::object& outer, const py::object& inner, int threads,
+                      const py::object& adapt) {
   CageRequest req;
   req.map = mapRequest(V, F, py::none(), py::none(), outer, inner, 0.0);
   req.quads.quads = quads;
+  req.quads.adapt = parseAdapt(adapt);
   req.cage.fit = fit;
   req.displacement = !displacement.is_none();
   if (req.displacement && !py::isinstance<py::str>(displacement)) throw InputError("displacement must be 'vector', 'normal' or None");
@@ -418,11 +430,13 @@ PYBIND11_MODULE(slitmap, m) {
         "images {bake: (H, W, C) float32, row 0 at the top, linear; normals encoded (n + 1) / 2}, width, height,\n"
         "report. texture: (H, W, 3|4) uint8 (sRGB) or float (linear) sampled through uv.");
   m.def("quad", &quadArrays, py::arg("V"), py::arg("F"), py::arg("quads") = 4000, py::arg("grade") = py::none(),
-        py::arg("outer") = py::none(), py::arg("inner") = py::none(),
-        "Quad remesh from the iso-lines of the map: points (n, 3), quads (q, 4) counter-clockwise, tau (n, 2), report.");
+        py::arg("outer") = py::none(), py::arg("inner") = py::none(), py::arg("adapt") = "auto",
+        "Quad remesh from the iso-lines of the map: points (n, 3), quads (q, 4) counter-clockwise, tau (n, 2), report.\n"
+        "adapt='auto' refines the grid locally where its quads miss the surface (report['quad']['adapt']); 'none' keeps\n"
+        "the tensor grid.");
   m.def("cage", &cageArrays, py::arg("V"), py::arg("F"), py::arg("quads") = 2000, py::arg("fit") = true,
         py::arg("displacement") = py::none(), py::arg("size") = 2048, py::arg("layout") = "even", py::arg("outer") = py::none(),
-        py::arg("inner") = py::none(), py::arg("threads") = 2,
+        py::arg("inner") = py::none(), py::arg("threads") = 2, py::arg("adapt") = "auto",
         "Catmull-Clark control cage fitted to the scan: points (n, 3), quads (q, 4), report; with displacement='vector'\n"
         "or 'normal' also displacement (H, W, 3|1) float32 in mesh units and uv (q, 4, 2) atlas UVs per face corner.");
   m.def("export_gltf", &exportArrays, py::arg("V"), py::arg("F"), py::arg("path"), py::arg("uv") = py::none(),

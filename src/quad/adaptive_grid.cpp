@@ -204,8 +204,13 @@ void Refiner::splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, in
     enqueueAcross(f, kLeft, y);
     enqueueAcross(f, kRight, y);
   }
+  // The new faces are checked too: a neighbour may have put points on their edges already
+  // (two faces split in the same round, or a pass beside an earlier one).
   for (size_t b = 0; b + 1 < Y.size(); ++b)
-    for (size_t a = 0; a + 1 < X.size(); ++a) newFace(X[a], Y[b], X[a + 1], Y[b + 1], child_level);
+    for (size_t a = 0; a + 1 < X.size(); ++a) {
+      newFace(X[a], Y[b], X[a + 1], Y[b + 1], child_level);
+      pending_.insert(faces_.size() - 1);
+    }
   if (xs.size() + ys.size() == 1) ++out_.passes;
 }
 

@@ -331,9 +331,17 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
   Q.rows = R;
   Q.slit_ends_exact = ends_exact;
   Q.slit_ends_snapped = ends_snapped;
-  const AdaptiveGrid L = target.levels > 0 ? refineLatticeGrid(G, measure, refine_above, 60000000L)
-                                           : refineLatticeGrid(G, squareSize, INFINITY, 60000000L);
+  AdaptiveGrid L;
   Q.adapt.adapted = target.levels > 0;
+  try {
+    L = refineLatticeGrid(G, measure, target.levels > 0 ? refine_above : INFINITY, 60000000L);
+  } catch (const InternalError& e) {
+    // A refinement line would have to end on a pole cap's row (or the refinement ran away):
+    // the tensor grid, and the report says why.
+    L = refineLatticeGrid(G, measure, INFINITY, 60000000L);  // same lattice, nothing refined
+    Q.adapt.adapted = false;
+    Q.adapt.skipped = e.what();
+  }
   Q.adapt.refined = L.refined;
   Q.adapt.turns = L.turns;
   Q.adapt.passes = L.passes;

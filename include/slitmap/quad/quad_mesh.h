@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -35,6 +36,7 @@ struct QuadMesh {
     long base_quads = 0;                      // the base grid's quads (before refinement)
     double target = 0;                        // faces above it were refined: deviation / diagonal, or size (mesh units)
     bool by_deviation = false;
+    std::string skipped;                      // why a refinement asked for was not done
     double spread_before = 0, spread_after = 0;
     double edge_p5_before = 0, edge_p95_before = 0, edge_p5_after = 0, edge_p95_after = 0;  // quad sides, mesh units
   };

@@ -1,0 +1,211 @@
+// The conforming 2:1 refinement of the lattice grid (adaptive_grid.h): whatever is refined,
+// the result is an all-quad, manifold, consistently oriented mesh of the same surface (the
+// periodic band, slits kept as boundaries), every quad a convex lattice polygon, with exactly
+// one valence-3 and one valence-5 vertex per corner template; random grids and targets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <random>
+#include <set>
+
+#include "slitmap/quad/adaptive_grid.h"
+#include "slitmap/util/error.h"
+
+using namespace slitmap;
+
+namespace {
+
+struct Checked {
+  long boundary_edges = 0, interior_edges = 0, bad_edges = 0, concave = 0;
+  long stray_boundary = 0;  // boundary edges not on a Free row edge: a hanging point left
+  long euler = 0;
+  long valence3 = 0, valence5plus = 0;
+};
+
+// Edge use, orientation, convexity (in the lattice plane, x unwrapped per quad) and interior
+// valences of the refined grid.
+Checked check(const LatticeGrid& g, const AdaptiveGrid& A) {
+  Checked c;
+  const long P = g.period();
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& q : A.quads) {
+    double x[4], y[4];
+    for (int k = 0; k < 4; ++k) {
+      const LatticePoint& p = A.points[size_t(q[size_t(k)])];
+      x[k] = double(p.x);
+      y[k] = double(p.y);
+    }
+    for (int k = 1; k < 4; ++k) {  // unwrap across the seam
+      if (x[k] - x[0] > P / 2.0) x[k] -= double(P);
+      if (x[0] - x[k] > P / 2.0) x[k] += double(P);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int a = (k + 3) % 4, b = (k + 1) % 4;
+      // x right, y down: the base cells run (x0,y0) (x1,y0) (x1,y1) (x0,y1), cross > 0
+      const double cross = (x[k] - x[a]) * (y[b] - y[k]) - (y[k] - y[a]) * (x[b] - x[k]);
+      if (!(cross > 0)) ++c.concave;
+      ++directed[{q[size_t(k)], q[size_t((k + 1) % 4)]}];
+    }
+  }
+  std::set<std::pair<int, int>> undirected;
+  for (const auto& [e, n] : directed) {
+    if (n != 1) ++c.bad_edges;  // the same directed edge twice: flipped or non-manifold
+    const auto key = std::minmax(e.first, e.second);
+    if (!undirected.insert(key).second) continue;
+    const bool twin = directed.count({e.second, e.first}) > 0;
+    (twin ? c.interior_edges : c.boundary_edges) += 1;
+    if (!twin) {
+      const LatticePoint &a = A.points[size_t(e.first)], &b = A.points[size_t(e.second)];
+      const long S = g.scale();
+      long xm = (a.x + b.x) / 2;
+      if (std::abs(a.x - b.x) > P / 2) xm = (xm + P / 2) % P;
+      if (a.y != b.y || a.y % S != 0 || g.edge(a.y / S, xm / S) != LatticeGrid::Free) ++c.stray_boundary;
+    }
+  }
+  c.euler = long(A.points.size()) - long(undirected.size()) + long(A.quads.size());
+  std::map<int, int> valence;
+  std::set<int> on_boundary;
+  for (const auto& e : undirected) {
+    ++valence[e.first];
+    ++valence[e.second];
+    if (!directed.count({e.second, e.first}) || !directed.count({e.first, e.second})) {
+      on_boundary.insert(e.first);
+      on_boundary.insert(e.second);
+    }
+  }
+  for (const auto& [v, n] : valence) {
+    if (on_boundary.count(v)) continue;
+    if (n == 3) ++c.valence3;
+    if (n >= 5) ++c.valence5plus;
+  }
+  return c;
+}
+
+LatticeGrid band(int columns, int rows, int levels) {
+  LatticeGrid g;
+  g.columns = columns;
+  g.rows = rows;
+  g.levels = levels;
+  g.hedge.assign(size_t(rows + 1) * size_t(columns), LatticeGrid::Interior);
+  for (int j = 0; j < columns; ++j) {
+    g.hedge[size_t(j)] = LatticeGrid::Free;
+    g.hedge[size_t(rows) * size_t(columns) + size_t(j)] = LatticeGrid::Free;
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST(AdaptiveGrid, LevelZeroIsTheBaseGrid) {
+  const LatticeGrid g = band(7, 3, 0);
+  const AdaptiveGrid A = refineLatticeGrid(g, [](long, long, long, long) { return 1.0; }, 0.5, 100000);
+  EXPECT_EQ(A.quads.size(), 21u);
+  EXPECT_EQ(A.points.size(), 28u);
+  EXPECT_EQ(A.refined, 0);
+  const Checked c = check(g, A);
+  EXPECT_EQ(c.bad_edges, 0);
+  EXPECT_EQ(c.concave, 0);
+  EXPECT_EQ(c.euler, 0);  // an annulus
+}
+
+TEST(AdaptiveGrid, OneRefinedCellIsClosedByTemplates) {
+  // One cell in the middle of a 12 x 8 band split in four: its column lines end on gamma_0 /
+  // gamma_1, its row lines turn, each turn one valence-3 and one valence-5 vertex.
+  const LatticeGrid g = band(12, 8, 1);
+  const long S = g.scale();
+  auto size = [&](long x0, long y0, long, long) { return (x0 / S == 5 && y0 / S == 4) ? 10.0 : 0.0; };
+  const AdaptiveGrid A = refineLatticeGrid(g, size, 1.0, 100000);
+  EXPECT_EQ(A.refined, 1);
+  EXPECT_EQ(A.turns, 2);  // the row line's two ends
+  const Checked c = check(g, A);
+  EXPECT_EQ(c.bad_edges, 0);
+  EXPECT_EQ(c.concave, 0);
+  EXPECT_EQ(c.stray_boundary, 0);
+  EXPECT_EQ(c.euler, 0);
+  EXPECT_EQ(c.valence3, 2);
+  EXPECT_EQ(c.valence5plus, 2);
+  // 96 cells, 4 children for one, the refined cell's column passes through 7 more cells,
+  // and each turn's column line runs on to a boundary.
+  EXPECT_GT(A.quads.size(), 96u + 3u + 7u);
+}
+
+TEST(AdaptiveGrid, RandomTargetsGiveConformingMeshes) {
+  std::mt19937 rng(12345);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int m = 3 + int(rng() % 14), n = 1 + int(rng() % 9), levels = 1 + int(rng() % 3);
+    LatticeGrid g = band(m, n, levels);
+    // A few slits: Free runs of interior row edges.
+    long slit_edges = 0;
+    for (int k = 0; k < int(rng() % 3) && n > 1; ++k) {
+      const int r = 1 + int(rng() % unsigned(n - 1)), j0 = int(rng() % unsigned(m)), len = 1 + int(rng() % unsigned(std::max(1, m - 2)));
+      for (int j = j0; j < j0 + len; ++j) g.hedge[size_t(r) * size_t(m) + size_t(j % m)] = LatticeGrid::Free;
+    }
+    for (size_t e = size_t(m); e < size_t(n) * size_t(m); ++e) slit_edges += g.hedge[e] == LatticeGrid::Free;
+    std::vector<double> field(size_t(m) * size_t(n) * 64);
+    for (auto& x : field) x = std::uniform_real_distribution<double>(0, 1)(rng);
+    const long S = g.scale();
+    auto size = [&](long x0, long y0, long x1, long y1) {
+      // a rough field sampled at the face centre, larger for larger faces
+      const long cx = ((x0 + x1) / 2) % g.period(), cy = (y0 + y1) / 2;
+      const size_t i = size_t((cy * 8 / S) % (n * 8)) * size_t(m) * 8 + size_t(cx * 8 / S);
+      return field[i % field.size()] * double(std::max(x1 - x0, y1 - y0)) / double(S);
+    };
+    const double target = std::uniform_real_distribution<double>(0.05, 0.6)(rng);
+    const AdaptiveGrid A = refineLatticeGrid(g, size, target, 5000000);
+    const Checked c = check(g, A);
+    SCOPED_TRACE("trial " + std::to_string(trial) + ": " + std::to_string(m) + "x" + std::to_string(n) + " levels " +
+                 std::to_string(levels) + " target " + std::to_string(target));
+    EXPECT_EQ(c.bad_edges, 0);
+    EXPECT_EQ(c.concave, 0);
+    EXPECT_EQ(c.stray_boundary, 0);
+    // An annulus whose slits are cut open: each slit adds a boundary loop (Euler -1 each)
+    // unless it runs around the whole band (then it splits it: +1 component, +0).
+    EXPECT_LE(c.euler, 2 * long(n));
+    EXPECT_EQ(c.valence3, A.turns);
+    // Same input, same output.
+    const AdaptiveGrid B = refineLatticeGrid(g, size, target, 5000000);
+    EXPECT_EQ(A.quads, B.quads);
+  }
+}
+
+TEST(AdaptiveGrid, CapRowsGetNoPoints) {
+  // Fixed rows (a pole cap's) keep exactly their base vertices: a column line about to reach
+  // one turns; where several would, the refinement gives up (InternalError, and the remesh
+  // falls back to the tensor grid), never leaving a point on the row or a hanging point.
+  std::mt19937 rng(777);
+  int succeeded = 0, gave_up = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int m = 4 + int(rng() % 10), n = 5 + int(rng() % 8), levels = 1 + int(rng() % 2);
+    LatticeGrid g = band(m, n, levels);
+    for (int j = 0; j < m; ++j) g.hedge[size_t(j)] = LatticeGrid::Fixed;
+    if (trial % 2) for (int j = 0; j < m; ++j) g.hedge[size_t(n) * size_t(m) + size_t(j)] = LatticeGrid::Fixed;
+    const long S = g.scale();
+    const long hot_x = long(rng() % unsigned(m)) * S, hot_y = long(rng() % unsigned(n)) * S;
+    auto size = [&](long x0, long y0, long x1, long y1) {
+      const double d = std::hypot(double(x0 - hot_x), double(y0 - hot_y)) / double(S);
+      return double(x1 - x0 + y1 - y0) / double(S) / (1 + d);
+    };
+    try {
+      const AdaptiveGrid A = refineLatticeGrid(g, size, 0.7, 1000000);
+      long on_cap_row = 0;
+      for (const auto& p : A.points) on_cap_row += p.y == 0 || (trial % 2 && p.y == long(n) * S);
+      EXPECT_EQ(on_cap_row, trial % 2 ? 2 * m : m) << trial;
+      const Checked c = check(g, A);
+      EXPECT_EQ(c.bad_edges, 0) << trial;
+      EXPECT_EQ(c.concave, 0) << trial;
+      ++succeeded;
+    } catch (const InternalError&) {
+      ++gave_up;
+    }
+  }
+  std::printf("cap rows: %d refined, %d gave up\n", succeeded, gave_up);
+  EXPECT_GT(succeeded, 20);
+}
+
+TEST(AdaptiveGrid, RunawayRefinementIsStopped) {
+  const LatticeGrid g = band(40, 40, 4);
+  EXPECT_THROW(refineLatticeGrid(g, [](long, long, long, long) { return 1.0; }, 0.0, 1000), InternalError);
+}
