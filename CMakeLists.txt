@@ -196,6 +196,10 @@ if(SLITMAP_HAVE_CHOLMOD)
   target_compile_definitions(slitmap_bench PRIVATE SLITMAP_HAVE_CHOLMOD=1)
 endif()
 
+add_executable(slitmap_quad_stats tools/quad_stats.cpp)
+target_link_libraries(slitmap_quad_stats PRIVATE slitmap_displace slitmap_io)
+target_compile_options(slitmap_quad_stats PRIVATE ${SLITMAP_WARNINGS})
+
 add_executable(slitmap_bench_layout tools/bench_layout.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench_layout PRIVATE slitmap_image)
 target_compile_options(slitmap_bench_layout PRIVATE ${SLITMAP_WARNINGS})

@@ -298,6 +298,25 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
       bb_hi = bb_hi.cwiseMax(Eigen::Vector3d(p[0], p[1], p[2]));
     }
   const double diag = target.deviation ? (bb_hi - bb_lo).norm() : 1.0;
+  // The input's interior vertices by base cell, at their lattice coordinates (the inverse of
+  // domainPoint, rows taken at their row level): a face is measured against every vertex
+  // inside it too, so a part the map crushes into a sliver of one face (the bunny's ears) is
+  // seen although no sample point lands on it.
+  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> cell_vertices(target.deviation ? size_t(R - 1) * size_t(m) : 0);
+  if (target.deviation)
+    for (auto vh : M.vertices()) {
+      if (M.is_boundary(vh) || M.is_isolated(vh)) continue;
+      const double u = S.u[size_t(vh.idx())];
+      double v = S.v[size_t(M.halfedge_handle(vh).idx())];
+      v -= kTwoPi * std::floor(v / kTwoPi);
+      if (u > row_u[0] || u < row_u[size_t(R - 1)]) continue;  // under a pole cap
+      const size_t j = std::min(size_t(std::upper_bound(col_v.begin(), col_v.end(), v) - col_v.begin()), size_t(m)) - 1;
+      size_t r = 0;
+      while (r + 2 < size_t(R) && row_u[r + 1] > u) ++r;
+      const double x = (double(j) + (v - col_v[j]) / (col_v[j + 1] - col_v[j])) * double(Sc);
+      const double y = (double(r) + (row_u[r] - u) / (row_u[r] - row_u[r + 1])) * double(Sc);
+      cell_vertices[r * size_t(m) + j].emplace_back(vh.idx(), Eigen::Vector2d(x, y));
+    }
   auto squareDeviation = [&](long x0, long y0, long x1, long y1) {
     const std::array<Eigen::Vector3d, 4> p = squareCorners(x0, y0, x1, y1);
     const double st[5][2] = {{0.5, 0.5}, {0.5, 1e-6}, {1 - 1e-6, 0.5}, {0.5, 1 - 1e-6}, {1e-6, 0.5}};
@@ -321,6 +340,13 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
       if (h.face < 0) continue;
       const Eigen::Vector3d b = (1 - w[0]) * (1 - w[1]) * p[0] + w[0] * (1 - w[1]) * p[1] + w[0] * w[1] * p[2] + (1 - w[0]) * w[1] * p[3];
       d = std::max(d, (b - loc.point(h)).norm());
+    }
+    for (const auto& [vi, xy] : cell_vertices[size_t(y0 / Sc) * size_t(m) + size_t((x0 % Pl) / Sc)]) {
+      if (xy.x() < double(x0) || xy.x() > double(x1) || xy.y() < double(y0) || xy.y() > double(y1)) continue;
+      const double a = (xy.x() - double(x0)) / double(x1 - x0), b = (xy.y() - double(y0)) / double(y1 - y0);
+      const Eigen::Vector3d q = (1 - a) * (1 - b) * p[0] + a * (1 - b) * p[1] + a * b * p[2] + (1 - a) * b * p[3];
+      const auto& x = M.point(VertexHandle(vi));
+      d = std::max(d, (q - Eigen::Vector3d(x[0], x[1], x[2])).norm());
     }
     return d / diag;
   };
@@ -500,6 +526,26 @@ QuadRemeshResult quadRemeshFewestFlips(const TriMesh& M, const SlitMap& S, const
     r.quads = quadRemesh(M, S, loc, opt);
     r.quality = measureQuads(r.quads, M, loc);
     r.grading = g;
+    if (r.quads.adapt.adapted && opt.max_edge == 0) {
+      // Auto refinement is kept only where it pays: no more flips, the worst deviation down
+      // by a fifth, and the smallest corner angle not below the tensor grid's (or 25 deg).
+      QuadOptions plain_opt = opt;
+      plain_opt.adapt = QuadOptions::Adapt::None;
+      QuadRemeshResult plain;
+      plain.quads = quadRemesh(M, S, loc, plain_opt);
+      plain.quality = measureQuads(plain.quads, M, loc);
+      plain.grading = g;
+      const QuadQuality &a = r.quality, &b = plain.quality;
+      std::string why;
+      if (a.flipped > b.flipped) why = "more flipped quads";
+      else if (!(a.hausdorff <= 0.8 * b.hausdorff)) why = "the worst deviation not lower by a fifth";
+      else if (a.angle_min < std::min(b.angle_min, 25.0)) why = "a smaller minimum corner angle";
+      if (!why.empty()) {
+        plain.quads.adapt.spread_before = r.quads.adapt.spread_before;
+        plain.quads.adapt.skipped = "kept the tensor grid: local refinement gave " + why;
+        r = std::move(plain);
+      }
+    }
     if (!have || r.quality.flipped < best.quality.flipped) {
       best = std::move(r);
       have = true;

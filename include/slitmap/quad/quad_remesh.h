@@ -58,7 +58,7 @@ struct QuadOptions {
 // (16x finer).
 inline constexpr double kAdaptSpread = 5.0;
 inline constexpr double kAdaptBase = 0.8;
-inline constexpr int kAdaptLevels = 2;
+inline constexpr int kAdaptLevels = 3;
 inline constexpr int kMaxEdgeLevels = 4;
 
 // Throws InputError for a non-positive or absurd density.
