@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -28,6 +29,7 @@ struct RefineTarget {
   int levels = 0;
   double above = 0;
   bool deviation = false;
+  long total_quads = 0;  // > 0: `above` is searched instead (bisection in log) so the total meets this
 };
 
 QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& loc, const QuadOptions& opt,
@@ -351,7 +353,33 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
     return d / diag;
   };
   const LatticeFaceSize measure = target.deviation ? LatticeFaceSize(squareDeviation) : LatticeFaceSize(squareSize);
-  const double refine_above = target.above;
+  // Faces are measured once: the search below refines the same lattice at several targets.
+  std::map<std::array<long, 4>, double> measured;
+  const LatticeFaceSize memo = [&](long x0, long y0, long x1, long y1) {
+    const std::array<long, 4> key{x0, y0, x1, y1};
+    const auto it = measured.find(key);
+    return it != measured.end() ? it->second : measured.emplace(key, measure(x0, y0, x1, y1)).first->second;
+  };
+  double refine_above = target.above;
+  if (target.levels > 0 && target.total_quads > 0) {
+    const long cap_quads = ((pole_top ? 1 : 0) + (pole_bottom ? 1 : 0)) * poleCapQuads(m);
+    double lo = std::log(1e-4), hi = std::log(0.2), best_err = INFINITY;
+    for (int it = 0; it < 12; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      long n = 0;
+      try {  // a target that would need over 3x the request stops early
+        n = long(refineLatticeGrid(G, memo, std::exp(mid), 3 * target.total_quads + long(R) * m).quads.size()) + cap_quads;
+      } catch (const InternalError&) {
+        n = std::numeric_limits<long>::max();  // too many faces, or gave up at a cap row: coarser targets
+      }
+      const double err = std::abs(double(n) - double(target.total_quads));
+      if (err < best_err) {
+        best_err = err;
+        refine_above = std::exp(mid);
+      }
+      (double(n) > double(target.total_quads) ? lo : hi) = mid;
+    }
+  }
   QuadMesh Q;
   Q.columns = m;
   Q.rows = R;
@@ -360,7 +388,7 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
   AdaptiveGrid L;
   Q.adapt.adapted = target.levels > 0;
   try {
-    L = refineLatticeGrid(G, measure, target.levels > 0 ? refine_above : INFINITY, 60000000L);
+    L = refineLatticeGrid(G, memo, target.levels > 0 ? refine_above : INFINITY, 60000000L);
   } catch (const InternalError& e) {
     // A refinement line would have to end on a pole cap's row (or the refinement ran away):
     // the tensor grid, and the report says why.
@@ -492,25 +520,12 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
     return Q;
   }
   // Auto: the base grid takes kAdaptBase of the request; faces deviating from the input by
-  // more than tau are refined, tau searched (bisection in log) so the total meets the request.
-  const double want = double(plain.quads.size());
+  // more than tau are refined, tau searched so the total meets the request.
   QuadOptions base = opt;
   base.edge_length = 0;
-  base.quads = std::max(16L, long(std::lround(want * kAdaptBase)));
-  double lo = std::log(1e-4), hi = std::log(0.2);
-  QuadMesh best;
-  double best_err = INFINITY;
-  for (int it = 0; it < 10; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const RefineTarget rt{kAdaptLevels, std::exp(mid), true};
-    QuadMesh Q = buildQuadGrid(M, S, loc, base, rt);
-    const double n = double(Q.quads.size());
-    if (std::abs(n - want) < best_err) {
-      best_err = std::abs(n - want);
-      best = std::move(Q);
-    }
-    (n > want ? lo : hi) = mid;
-  }
+  base.quads = std::max(16L, long(std::lround(double(plain.quads.size()) * kAdaptBase)));
+  RefineTarget rt{kAdaptLevels, 0, true, long(plain.quads.size())};
+  QuadMesh best = buildQuadGrid(M, S, loc, base, rt);
   record(best);
   return best;
 }
