@@ -112,7 +112,7 @@ slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas
   src/atlas/atlas_layout.cpp src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 
-slitmap_stage(quad src/quad/adaptive_grid.cpp src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp
+slitmap_stage(quad src/quad/adaptive_grid.cpp src/quad/lattice_surface.cpp src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp
   src/quad/quad_quality.cpp src/quad/quad_io.cpp)
 target_link_libraries(slitmap_quad PUBLIC slitmap_map)
 

@@ -19,7 +19,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-30}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(obj ply off stl gltf glb mtl texture info coarsen distance)
+[ ${#targets[@]} -gt 0 ] || targets=(obj ply off stl gltf glb mtl texture info coarsen distance adaptive_grid)
 
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
   CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLITMAP_FUZZ=ON >/dev/null

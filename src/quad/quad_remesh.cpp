@@ -10,6 +10,7 @@
 #include "slitmap/util/error.h"
 #include "slitmap/quad/adaptive_grid.h"
 #include "slitmap/quad/grid_spacing.h"
+#include "slitmap/quad/lattice_surface.h"
 #include "slitmap/quad/pole_cap.h"
 
 namespace slitmap {
@@ -241,125 +242,12 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
       }
     }
   }
-  // Lattice point -> slit coordinates: v linear between columns, u linear between rows (on a
-  // row, the level of the vertex or edge it lies on). Slit rows are probed on the side of the
-  // copy, gamma_0 / gamma_1 just inside the rectangle.
-  const long Sc = G.scale(), Pl = G.period(), Yl = long(R - 1) * Sc;
-  const double delta = 1e-7 * std::min(col_v[1] - col_v[0], H);
-  auto rowLevel = [&](long r, long x) {
-    const size_t j = size_t(x / Sc);
-    return x % Sc == 0 ? vertex_u[size_t(r)][j] : edge_u[size_t(r)][j];
-  };
-  auto domainPoint = [&](long x, long y, int side, double& u, double& v, double& probe) {
-    x %= Pl;
-    const size_t j = size_t(x / Sc);
-    v = col_v[j] + double(x % Sc) / double(Sc) * (col_v[j + 1] - col_v[j]);
-    const long r = y / Sc;
-    const double fy = double(y % Sc) / double(Sc);
-    u = fy == 0 ? rowLevel(r, x) : (1 - fy) * rowLevel(r, x) + fy * rowLevel(r + 1, x);
-    probe = side == 1 ? u + delta : side == 2 ? u - delta : y == 0 ? u - delta : y == Yl ? u + delta : u;
-  };
-  std::map<std::tuple<long, long, int>, Eigen::Vector3d> position_cache;
-  auto position = [&](long x, long y, int side) {
-    const auto key = std::make_tuple(x % Pl, y, side);
-    const auto it = position_cache.find(key);
-    if (it != position_cache.end()) return it->second;
-    double u, v, probe;
-    domainPoint(x, y, side, u, v, probe);
-    const DomainHit h = loc.locate(probe, v);
-    if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
-    return position_cache.emplace(key, loc.point(h)).first->second;
-  };
-  // A lattice square's corner points, taken on the square's own side of a slit row.
-  auto squareCorners = [&](long x0, long y0, long x1, long y1) {
-    auto side = [&](long x, long y, bool top) {
-      if (y % Sc != 0 || y == 0 || y == Yl) return 0;
-      const long r = y / Sc, j = (x % Pl) / Sc;
-      const bool copies = x % Sc != 0 ? G.edge(r, j) == LatticeGrid::Free
-                                      : G.edge(r, j - 1) == LatticeGrid::Free && G.edge(r, j) == LatticeGrid::Free;
-      return copies ? (top ? 2 : 1) : 0;
-    };
-    return std::array<Eigen::Vector3d, 4>{position(x0, y0, side(x0, y0, true)), position(x1, y0, side(x1, y0, true)),
-                                          position(x1, y1, side(x1, y1, false)), position(x0, y1, side(x0, y1, false))};
-  };
-  // The surface size of a lattice square: its longest side or half-diagonal (times sqrt 2).
-  auto squareSize = [&](long x0, long y0, long x1, long y1) {
-    const std::array<Eigen::Vector3d, 4> p = squareCorners(x0, y0, x1, y1);
-    double s = std::max((p[0] - p[2]).norm(), (p[1] - p[3]).norm()) / std::sqrt(2.0);
-    for (int k = 0; k < 4; ++k) s = std::max(s, (p[k] - p[(k + 1) % 4]).norm());
-    return s;
-  };
-  // The deviation of a lattice square from the input: the bilinear patch of its corners at
-  // the centre and the edge midpoints (a hair inside) against the surface point with the same
-  // slit coordinates, relative to the bounding-box diagonal.
-  Eigen::Vector3d bb_lo = Eigen::Vector3d::Constant(INFINITY), bb_hi = -bb_lo;
-  if (target.deviation)
-    for (auto vh : M.vertices()) {
-      const auto& p = M.point(vh);
-      bb_lo = bb_lo.cwiseMin(Eigen::Vector3d(p[0], p[1], p[2]));
-      bb_hi = bb_hi.cwiseMax(Eigen::Vector3d(p[0], p[1], p[2]));
-    }
-  const double diag = target.deviation ? (bb_hi - bb_lo).norm() : 1.0;
-  // The input's interior vertices by base cell, at their lattice coordinates (the inverse of
-  // domainPoint, rows taken at their row level): a face is measured against every vertex
-  // inside it too, so a part the map crushes into a sliver of one face (the bunny's ears) is
-  // seen although no sample point lands on it.
-  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> cell_vertices(target.deviation ? size_t(R - 1) * size_t(m) : 0);
-  if (target.deviation)
-    for (auto vh : M.vertices()) {
-      if (M.is_boundary(vh) || M.is_isolated(vh)) continue;
-      const double u = S.u[size_t(vh.idx())];
-      double v = S.v[size_t(M.halfedge_handle(vh).idx())];
-      v -= kTwoPi * std::floor(v / kTwoPi);
-      if (u > row_u[0] || u < row_u[size_t(R - 1)]) continue;  // under a pole cap
-      const size_t j = std::min(size_t(std::upper_bound(col_v.begin(), col_v.end(), v) - col_v.begin()), size_t(m)) - 1;
-      size_t r = 0;
-      while (r + 2 < size_t(R) && row_u[r + 1] > u) ++r;
-      const double x = (double(j) + (v - col_v[j]) / (col_v[j + 1] - col_v[j])) * double(Sc);
-      const double y = (double(r) + (row_u[r] - u) / (row_u[r] - row_u[r + 1])) * double(Sc);
-      cell_vertices[r * size_t(m) + j].emplace_back(vh.idx(), Eigen::Vector2d(x, y));
-    }
-  auto squareDeviation = [&](long x0, long y0, long x1, long y1) {
-    const std::array<Eigen::Vector3d, 4> p = squareCorners(x0, y0, x1, y1);
-    const double st[5][2] = {{0.5, 0.5}, {0.5, 1e-6}, {1 - 1e-6, 0.5}, {0.5, 1 - 1e-6}, {1e-6, 0.5}};
-    double d = 0;
-    for (const auto& w : st) {
-      const double x = double(x0) + w[0] * double(x1 - x0), y = double(y0) + w[1] * double(y1 - y0);
-      const long xi = long(std::floor(x)), yi = long(std::floor(y));
-      // u, v bilinear between the lattice points around (x, y)
-      double u00, v00, pr, u10, v10, u01, v01, u11, v11;
-      domainPoint(xi, yi, 0, u00, v00, pr);
-      domainPoint(xi + 1, yi, 0, u10, v10, pr);
-      domainPoint(xi, yi + 1, 0, u01, v01, pr);
-      domainPoint(xi + 1, yi + 1, 0, u11, v11, pr);
-      if (v10 < v00) v10 += kTwoPi;
-      if (v11 < v01) v11 += kTwoPi;
-      const double fx = x - double(xi), fy = y - double(yi);
-      const double u = (1 - fy) * ((1 - fx) * u00 + fx * u10) + fy * ((1 - fx) * u01 + fx * u11);
-      double v = (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
-      v -= kTwoPi * std::floor(v / kTwoPi);
-      const DomainHit h = loc.locate(u, v);
-      if (h.face < 0) continue;
-      const Eigen::Vector3d b = (1 - w[0]) * (1 - w[1]) * p[0] + w[0] * (1 - w[1]) * p[1] + w[0] * w[1] * p[2] + (1 - w[0]) * w[1] * p[3];
-      d = std::max(d, (b - loc.point(h)).norm());
-    }
-    for (const auto& [vi, xy] : cell_vertices[size_t(y0 / Sc) * size_t(m) + size_t((x0 % Pl) / Sc)]) {
-      if (xy.x() < double(x0) || xy.x() > double(x1) || xy.y() < double(y0) || xy.y() > double(y1)) continue;
-      const double a = (xy.x() - double(x0)) / double(x1 - x0), b = (xy.y() - double(y0)) / double(y1 - y0);
-      const Eigen::Vector3d q = (1 - a) * (1 - b) * p[0] + a * (1 - b) * p[1] + a * b * p[2] + (1 - a) * b * p[3];
-      const auto& x = M.point(VertexHandle(vi));
-      d = std::max(d, (q - Eigen::Vector3d(x[0], x[1], x[2])).norm());
-    }
-    return d / diag;
-  };
-  const LatticeFaceSize measure = target.deviation ? LatticeFaceSize(squareDeviation) : LatticeFaceSize(squareSize);
-  // Faces are measured once: the search below refines the same lattice at several targets.
-  std::map<std::array<long, 4>, double> measured;
-  const LatticeFaceSize memo = [&](long x0, long y0, long x1, long y1) {
-    const std::array<long, 4> key{x0, y0, x1, y1};
-    const auto it = measured.find(key);
-    return it != measured.end() ? it->second : measured.emplace(key, measure(x0, y0, x1, y1)).first->second;
-  };
+  // The lattice's surface (lattice_surface.h): points, and the faces' size or deviation.
+  const LatticeFrame frame{G, col_v, row_u, vertex_u, edge_u, 1e-7 * std::min(col_v[1] - col_v[0], H)};
+  const double delta = frame.delta;
+  const long Sc = G.scale();
+  LatticeSurface surface(M, S, loc, frame, target.levels > 0 && target.deviation);
+  const LatticeFaceSize memo = surface.measure(target.deviation);
   double refine_above = target.above;
   if (target.levels > 0 && target.total_quads > 0) {
     const long cap_quads = ((pole_top ? 1 : 0) + (pole_bottom ? 1 : 0)) * poleCapQuads(m);
@@ -392,7 +280,7 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
   } catch (const InternalError& e) {
     // A refinement line would have to end on a pole cap's row (or the refinement ran away):
     // the tensor grid, and the report says why.
-    L = refineLatticeGrid(G, measure, INFINITY, 60000000L);  // same lattice, nothing refined
+    L = refineLatticeGrid(G, memo, INFINITY, 60000000L);  // same lattice, nothing refined
     Q.adapt.adapted = false;
     Q.adapt.skipped = e.what();
   }
@@ -405,10 +293,8 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
   Q.adapt.by_deviation = target.deviation;
   for (const LatticePoint& p : L.points) {
     double u, v, probe;
-    domainPoint(p.x, p.y, p.side, u, v, probe);
-    const DomainHit h = loc.locate(probe, v);
-    if (h.face < 0) throw InternalError("quad: a grid point has no surface point");
-    Q.points.push_back(loc.point(h));
+    surface.domainPoint(p.x, p.y, p.side, u, v, probe);
+    Q.points.push_back(surface.position(p.x, p.y, p.side));
     Q.tau.emplace_back(u, v);
   }
   Q.quads = L.quads;

@@ -136,3 +136,9 @@ put("distance", "tetra.bin", distance_seed([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0,
 put("distance", "collinear.bin", distance_seed([(0, 0, 0), (1, 0, 0), (2, 0, 0), (0, 1, 0)],
                                                [(0, 1, 2), (0, 2, 3)],
                                                [(1, 1, 0), (3, 0, 0), (0.5, -1, 0), (1, 0, 1)] * 4))
+
+# Lattice refinement (fuzz_adaptive_grid): columns, rows, levels, cap bits, target, slit
+# bytes (one per interior row edge), then a size field.
+put("adaptive_grid", "band.bin", bytes([11, 7, 2, 0, 40]) + bytes([1] * 70) + bytes(range(0, 250, 5)))
+put("adaptive_grid", "slits.bin", bytes([15, 5, 3, 0, 20]) + bytes([0, 1, 2, 3, 4] * 12) + bytes([200, 10, 250, 0] * 8))
+put("adaptive_grid", "caps.bin", bytes([8, 9, 2, 3, 60]) + bytes([1] * 64) + bytes([255, 128, 0, 64] * 6))
