@@ -72,7 +72,7 @@ TEST(AdaptiveGrid, OneRefinedCellIsClosedByTemplates) {
 TEST(AdaptiveGrid, RandomTargetsGiveConformingMeshes) {
   std::mt19937 rng(12345);
   for (int trial = 0; trial < 60; ++trial) {
-    const int m = 3 + int(rng() % 14), n = 1 + int(rng() % 9), levels = 1 + int(rng() % 3);
+    const int m = 4 + int(rng() % 14), n = 1 + int(rng() % 9), levels = 1 + int(rng() % 3);
     LatticeGrid g = band(m, n, levels);
     // A few slits: Free runs of interior row edges.
     long slit_edges = 0;

@@ -7,7 +7,7 @@
 #
 # usage: tools/fuzz.sh [SECONDS] [TARGET...]
 #   SECONDS  budget per target (default 30)
-#   TARGET   obj ply off stl gltf glb mtl texture info coarsen distance (default: all)
+#   TARGET   obj ply off stl gltf glb mtl texture info coarsen distance adaptive_grid (default: all)
 # env: FUZZ_RUNS=N  also stop a target after N executions (the long run of docs/reliability.md: 1000000)
 #      FUZZ_JOBS=J  parallel processes for the cmake build (default 2)
 #      FUZZ_WORK=DIR  seeds, corpora, logs and findings (default build-fuzz/fuzz)

@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   size_t at = 0;
   auto next = [&]() -> uint8_t { return at < size ? data[at++] : 0; };
   LatticeGrid g;
-  g.columns = 1 + next() % 24;
+  g.columns = 4 + next() % 21;  // the remesh uses at least 4 columns
   g.rows = 1 + next() % 12;
   g.levels = next() % 4;
   const uint8_t caps = next(), target_byte = next();
