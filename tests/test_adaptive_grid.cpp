@@ -77,7 +77,9 @@ TEST(AdaptiveGrid, RandomTargetsGiveConformingMeshes) {
     // A few slits: Free runs of interior row edges.
     long slit_edges = 0;
     for (int k = 0; k < int(rng() % 3) && n > 1; ++k) {
-      const int r = 1 + int(rng() % unsigned(n - 1)), j0 = int(rng() % unsigned(m)), len = 1 + int(rng() % unsigned(std::max(1, m - 2)));
+      // at least two edges (the remesh's narrowest slit spans two columns: one edge would be a
+      // hole of zero width with no vertex inside)
+      const int r = 1 + int(rng() % unsigned(n - 1)), j0 = int(rng() % unsigned(m)), len = 2 + int(rng() % unsigned(m - 3));
       for (int j = j0; j < j0 + len; ++j) g.hedge[size_t(r) * size_t(m) + size_t(j % m)] = LatticeGrid::Free;
     }
     for (size_t e = size_t(m); e < size_t(n) * size_t(m); ++e) slit_edges += g.hedge[e] == LatticeGrid::Free;
@@ -93,14 +95,14 @@ TEST(AdaptiveGrid, RandomTargetsGiveConformingMeshes) {
     const double target = std::uniform_real_distribution<double>(0.05, 0.6)(rng);
     const AdaptiveGrid A = refineLatticeGrid(g, size, target, 5000000);
     const Checked c = check(g, A);
+    const Checked base = check(g, refineLatticeGrid(g, size, INFINITY, 5000000));
     SCOPED_TRACE("trial " + std::to_string(trial) + ": " + std::to_string(m) + "x" + std::to_string(n) + " levels " +
                  std::to_string(levels) + " target " + std::to_string(target));
     EXPECT_EQ(c.bad_edges, 0);
     EXPECT_EQ(c.concave, 0);
     EXPECT_EQ(c.stray_boundary, 0);
-    // An annulus whose slits are cut open: each slit adds a boundary loop (Euler -1 each)
-    // unless it runs around the whole band (then it splits it: +1 component, +0).
-    EXPECT_LE(c.euler, 2 * long(n));
+    // Refinement keeps the topology: a slit stitched shut (copies mixed up) would raise it.
+    EXPECT_EQ(c.euler, base.euler);
     EXPECT_EQ(c.valence3, A.turns);
     // Same input, same output.
     const AdaptiveGrid B = refineLatticeGrid(g, size, target, 5000000);
@@ -110,8 +112,8 @@ TEST(AdaptiveGrid, RandomTargetsGiveConformingMeshes) {
 
 TEST(AdaptiveGrid, CapRowsGetNoPoints) {
   // Fixed rows (a pole cap's) keep exactly their base vertices: a column line about to reach
-  // one turns; where several would, the refinement gives up (InternalError, and the remesh
-  // falls back to the tensor grid), never leaving a point on the row or a hanging point.
+  // one turns; where several would, the refinement gives up (LatticeRefinementStopped, and
+  // the remesh keeps the tensor grid), never leaving a point on the row or a hanging point.
   std::mt19937 rng(777);
   int succeeded = 0, gave_up = 0;
   for (int trial = 0; trial < 40; ++trial) {
@@ -134,7 +136,8 @@ TEST(AdaptiveGrid, CapRowsGetNoPoints) {
       EXPECT_EQ(c.bad_edges, 0) << trial;
       EXPECT_EQ(c.concave, 0) << trial;
       ++succeeded;
-    } catch (const InternalError&) {
+    } catch (const LatticeRefinementStopped& e) {
+      EXPECT_FALSE(e.face_limit) << trial;
       ++gave_up;
     }
   }
@@ -144,5 +147,10 @@ TEST(AdaptiveGrid, CapRowsGetNoPoints) {
 
 TEST(AdaptiveGrid, RunawayRefinementIsStopped) {
   const LatticeGrid g = band(40, 40, 4);
-  EXPECT_THROW(refineLatticeGrid(g, [](long, long, long, long) { return 1.0; }, 0.0, 1000), InternalError);
+  EXPECT_THROW(refineLatticeGrid(g, [](long, long, long, long) { return 1.0; }, 0.0, 1000), LatticeRefinementStopped);
+  // Malformed grids are refused: too few columns, a first row that is no boundary.
+  EXPECT_THROW(refineLatticeGrid(band(3, 4, 1), [](long, long, long, long) { return 0.0; }, 1.0, 1000), InternalError);
+  LatticeGrid open = band(6, 4, 1);
+  open.hedge[2] = LatticeGrid::Interior;
+  EXPECT_THROW(refineLatticeGrid(open, [](long, long, long, long) { return 0.0; }, 1.0, 1000), InternalError);
 }

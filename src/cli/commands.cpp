@@ -104,7 +104,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "  --grade G|auto     grade rows and columns by the conformal factor, 0..4 (0: square\n"
                 "                     quads; 1: about even spacing on the surface); auto (default):\n"
                 "                     0, or 0.5, 1, 0.75, 0.25 where 0 would flip quads (the fewest)\n"
-                "  --adapt auto|none  local refinement where the grid's quads are large on the surface\n"
+                "  --adapt auto|none  local refinement where the grid's quads miss the surface\n"
                 "                     (2:1 quadtree steps closed by pass and corner templates; each\n"
                 "                     corner adds one valence-3 and one valence-5 vertex); auto\n"
                 "                     (default): when p95/p50 of the square grid's quad sizes exceeds 5\n"

@@ -111,11 +111,20 @@ void unwrapU(std::array<Eigen::Vector2d, K>& uv) {
 // Point location on the cage faces in the slit domain: every face tessellated into
 // 2 n^2 triangles of its slit coordinates (quadPointTau; triangles inside a cap's removed
 // one-ring, which has none, are left out), a DomainLocator over them, then Newton on
-// tau(s, t) = target from the interpolated (s, t) (exact on grid faces, which are
-// rectangles of the domain; the disk map of caps is smooth: 3 steps).
+// tau(s, t) = target from the interpolated (s, t) (exact on grid faces that are
+// parallelograms of the domain; other grid faces -- snapped rows, a refined grid's corner
+// templates -- and the smooth disk map of caps take 3 steps).
 class CageLocator {
  public:
   CageLocator(const QuadMesh& Q, double log_rho, int level) : Q_(Q), n_(1 << level) {
+    // Grid faces that are parallelograms of the domain (bilinear = affine: the tessellation's
+    // interpolated (s, t) is exact); a refined grid's corner templates and snapped rows are not.
+    parallelogram_.assign(Q.grid_quads, 0);
+    for (size_t f = 0; f < Q.grid_quads; ++f) {
+      const std::array<Eigen::Vector2d, 4> c = quadCornerTau(Q, f);
+      const double scale = (c[1] - c[0]).norm() + (c[3] - c[0]).norm();
+      parallelogram_[f] = (c[0] + c[2] - c[1] - c[3]).norm() <= 1e-12 * scale;
+    }
     std::vector<std::array<Eigen::Vector2d, 3>> tris;
     const int n = n_;
     for (size_t f = 0; f < Q.quads.size(); ++f) {
@@ -151,7 +160,7 @@ class CageLocator {
     f = face_[size_t(hit.face)];
     const auto& c = corner_st_[size_t(hit.face)];
     st = hit.bary[0] * c[0] + hit.bary[1] * c[1] + hit.bary[2] * c[2];
-    if (size_t(f) < Q_.grid_quads) return true;  // bilinear on a rectangle: exact already
+    if (size_t(f) < Q_.grid_quads && parallelogram_[size_t(f)]) return true;  // bilinear: exact already
     for (int it = 0; it < 3; ++it) {
       // Central differences kept inside [e, 1 - e], where insideTau does not clamp.
       const double h = 1e-5, e = 2e-6;
@@ -174,6 +183,7 @@ class CageLocator {
   int n_;
   std::vector<std::array<Eigen::Vector2d, 3>> corner_st_;
   std::vector<int> face_;
+  std::vector<char> parallelogram_;
   std::unique_ptr<DomainLocator> locator_;
 };
 

@@ -48,8 +48,9 @@ class Refiner {
       if (!f.alive || f.corner >= 0 || (f.x1 - f.x0 < 2 && f.y1 - f.y0 < 2) || !refinable(f)) continue;
       if (size(f.x0, f.y0, f.x1, f.y1) > target) pick.push_back(i);
     }
-    // Squares (and faces up to 2:1) split in four; longer faces across their long side only,
+    // Faces under 2:1 split in four; longer faces (2:1 and more) across their long side only,
     // which makes them squarer.
+    (void)level;
     for (size_t i : pick) {
       const Face f = faces_[i];
       const long w = f.x1 - f.x0, h = f.y1 - f.y0;
@@ -57,10 +58,10 @@ class Refiner {
       if (w >= 2 && 2 * w > h) xs.push_back((f.x0 + f.x1) / 2);
       if (h >= 2 && 2 * h > w) ys.push_back((f.y0 + f.y1) / 2);
       if (xs.empty() && ys.empty()) (w >= h ? xs : ys).push_back(w >= h ? (f.x0 + f.x1) / 2 : (f.y0 + f.y1) / 2);
-      splitGrid(i, xs, ys, f.level + 1);
+      splitGrid(i, xs, ys, f.level + 1, false);
       ++out_.refined;
+      out_.levels_used = std::max(out_.levels_used, f.level + 1);
     }
-    if (!pick.empty()) out_.levels_used = level;
     resolveAll();
   }
 
@@ -131,8 +132,9 @@ class Refiner {
   }
   size_t cellOf(long x, long y) const { return size_t(y / S_) * size_t(g_.columns) + size_t((x % P_) / S_); }
   void newFace(long x0, long y0, long x1, long y1, int level) {
-    if (long(faces_.size()) >= max_faces_) throw InternalError("adaptive grid: more than " + std::to_string(max_faces_) + " faces");
+    if (alive_ >= max_faces_) throw LatticeRefinementStopped("adaptive grid: more than " + std::to_string(max_faces_) + " faces", true);
     faces_.push_back({x0, y0, x1, y1, level});
+    ++alive_;
     cells_[cellOf(x0, y0)].push_back(faces_.size() - 1);
   }
   void enqueue(size_t cell, long lo, long hi, bool along_x, long edge_at, bool want_high) {
@@ -155,7 +157,8 @@ class Refiner {
     if (e == kLeft) enqueue(cellOf(f.x0 + P_ - 1, f.y0), at, at, false, f.x0 % P_, true);
     if (e == kRight) enqueue(cellOf(f.x1, f.y0), at, at, false, f.x1 % P_, false);
   }
-  void splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, int child_level);
+  // pass: a line carried through (counted as a pass split), else a refinement step.
+  void splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, int child_level, bool pass);
   void makeCorner(size_t i, int vertical_edge, long xp, int horizontal_edge, long yq) {
     Face& f = faces_[i];
     f.corner = vertical_edge == kTop ? (horizontal_edge == kLeft ? 0 : 1) : (horizontal_edge == kRight ? 2 : 3);
@@ -174,6 +177,7 @@ class Refiner {
 
   const LatticeGrid& g_;
   const long S_, P_, Y_, max_faces_;
+  long alive_ = 0;                             // live faces (the limit counts these)
   std::vector<std::set<long>> above_, below_;  // per row line y: points seen by the faces above / below it
   std::vector<std::set<long>> vertical_;       // per column line x: the points on it
   std::vector<Face> faces_;
@@ -182,9 +186,10 @@ class Refiner {
   AdaptiveGrid out_;
 };
 
-void Refiner::splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, int child_level) {
+void Refiner::splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, int child_level, bool pass) {
   const Face f = faces_[i];
   faces_[i].alive = false;
+  --alive_;
   if (f.corner >= 0) --out_.turns;
   std::vector<long> X{f.x0}, Y{f.y0};
   X.insert(X.end(), xs.begin(), xs.end());
@@ -211,7 +216,7 @@ void Refiner::splitGrid(size_t i, std::vector<long> xs, std::vector<long> ys, in
       newFace(X[a], Y[b], X[a + 1], Y[b + 1], child_level);
       pending_.insert(faces_.size() - 1);
     }
-  if (xs.size() + ys.size() == 1) ++out_.passes;
+  if (pass && xs.size() + ys.size() == 1) ++out_.passes;
 }
 
 void Refiner::resolve(size_t i) {
@@ -235,7 +240,9 @@ void Refiner::resolve(size_t i) {
       return;
     }
   }
-  if (f.corner < 0 && nv == 0 && nh == 1 && w >= 2 && squarish) {
+  auto middle = [](long p, long lo, long hi) { return 4 * (p - lo) >= hi - lo && 4 * (hi - p) >= hi - lo; };
+  if (f.corner < 0 && nv == 0 && nh == 1 && w >= 2 && squarish &&
+      middle(t.e[t.e[kLeft].empty() ? kRight : kLeft][0], f.y0, f.y1)) {
     // A row line turns into a column line, towards the nearer boundary it can end on.
     const int he = t.e[kLeft].empty() ? kRight : kLeft;
     const long up = runLength(f, true), down = runLength(f, false);
@@ -255,7 +262,7 @@ void Refiner::resolve(size_t i) {
   }
   if (f.corner < 0 && nv == 1 && nh == 0) {
     const int ve = t.e[kTop].empty() ? kBottom : kTop, opposite = ve == kTop ? kBottom : kTop;
-    if (kind(f, opposite) == LatticeGrid::Fixed && h >= 2) {
+    if (kind(f, opposite) == LatticeGrid::Fixed && h >= 2 && squarish && middle(t.e[ve][0], f.x0, f.x1)) {
       // A column line about to reach a cap row turns into a row line instead.
       const long ym = (f.y0 + f.y1) / 2;
       addPoint(f.x1, ym, kShared);
@@ -272,8 +279,8 @@ void Refiner::resolve(size_t i) {
   xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
   ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
   for (int e : {kTop, kBottom})
-    if (kind(f, e) == LatticeGrid::Fixed && !xs.empty()) throw InternalError("adaptive grid: a line reaches a cap's row");
-  splitGrid(i, xs, ys, f.level);
+    if (kind(f, e) == LatticeGrid::Fixed && !xs.empty()) throw LatticeRefinementStopped("adaptive grid: a line reaches a cap's row", false);
+  splitGrid(i, xs, ys, f.level, true);
 }
 
 AdaptiveGrid Refiner::finish() {
@@ -332,9 +339,12 @@ AdaptiveGrid Refiner::finish() {
 }  // namespace
 
 AdaptiveGrid refineLatticeGrid(const LatticeGrid& grid, const LatticeFaceSize& size, double target, long max_faces) {
-  if (grid.columns < 1 || grid.rows < 1 || grid.levels < 0 || grid.levels > 8 ||
+  if (grid.columns < 4 || grid.rows < 1 || grid.levels < 0 || grid.levels > 8 ||
       grid.hedge.size() != size_t(grid.rows + 1) * size_t(grid.columns))
     throw InternalError("refineLatticeGrid: bad grid");
+  for (long j = 0; j < grid.columns; ++j)  // lines must end: rows 0 and `rows` are boundaries
+    if (grid.edge(0, j) == LatticeGrid::Interior || grid.edge(grid.rows, j) == LatticeGrid::Interior)
+      throw InternalError("refineLatticeGrid: the first and last rows must be Free or Fixed");
   Refiner R(grid, max_faces);
   for (int round = 1; round <= 2 * grid.levels; ++round) R.refineLevel(round, size, target);
   return R.finish();

@@ -33,10 +33,18 @@ LatticeSurface::LatticeSurface(const TriMesh& M, const SlitMap& S, const DomainL
     v -= kTwoPi * std::floor(v / kTwoPi);
     if (u > f.row_u[0] || u < f.row_u[R - 1]) continue;  // under a pole cap
     const size_t j = std::min(size_t(std::upper_bound(f.col_v.begin(), f.col_v.end(), v) - f.col_v.begin()), m) - 1;
-    size_t r = 0;
-    while (r + 2 < R && f.row_u[r + 1] > u) ++r;
+    // The rows' levels along column edge j (a snapped row: its slit's own level), decreasing
+    // in r: the band r with level(r) >= u >= level(r + 1), by bisection.
+    auto level = [&](size_t r) { return f.edge_u[r][j]; };
+    size_t lo = 0, hi = R - 1;
+    while (hi - lo > 1) {
+      const size_t mid = (lo + hi) / 2;
+      (level(mid) > u ? lo : hi) = mid;
+    }
+    const size_t r = lo;
+    if (!(level(r) > level(r + 1))) continue;
     const double x = (double(j) + (v - f.col_v[j]) / (f.col_v[j + 1] - f.col_v[j])) * double(scale_);
-    const double y = (double(r) + (f.row_u[r] - u) / (f.row_u[r] - f.row_u[r + 1])) * double(scale_);
+    const double y = (double(r) + std::clamp((level(r) - u) / (level(r) - level(r + 1)), 0.0, 1.0)) * double(scale_);
     cell_vertices_[r * m + j].emplace_back(vh.idx(), Eigen::Vector2d(x, y));
   }
 }

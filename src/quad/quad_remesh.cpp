@@ -257,7 +257,7 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
       long n = 0;
       try {  // a target that would need over 3x the request stops early
         n = long(refineLatticeGrid(G, memo, std::exp(mid), 3 * target.total_quads + long(R) * m).quads.size()) + cap_quads;
-      } catch (const InternalError&) {
+      } catch (const LatticeRefinementStopped&) {
         n = std::numeric_limits<long>::max();  // too many faces, or gave up at a cap row: coarser targets
       }
       const double err = std::abs(double(n) - double(target.total_quads));
@@ -275,11 +275,16 @@ QuadMesh buildQuadGrid(const TriMesh& M, const SlitMap& S, const DomainLocator& 
   Q.slit_ends_snapped = ends_snapped;
   AdaptiveGrid L;
   Q.adapt.adapted = target.levels > 0;
+  // --max-edge may not ask for more than 64x the base grid (and 1M quads at least).
+  const long face_limit = target.total_quads > 0 ? 60000000L : std::max(1000000L, 64L * long(R - 1) * m);
   try {
-    L = refineLatticeGrid(G, memo, target.levels > 0 ? refine_above : INFINITY, 60000000L);
-  } catch (const InternalError& e) {
-    // A refinement line would have to end on a pole cap's row (or the refinement ran away):
-    // the tensor grid, and the report says why.
+    L = refineLatticeGrid(G, memo, target.levels > 0 ? refine_above : INFINITY, face_limit);
+  } catch (const LatticeRefinementStopped& e) {
+    if (e.face_limit && target.total_quads == 0)
+      throw InputError("quad: --max-edge " + std::to_string(target.above) + " needs more than " + std::to_string(face_limit) +
+                       " quads (64x the base grid): give a larger length");
+    // A refinement line would have to end on a pole cap's row: the tensor grid, and the
+    // report says why.
     L = refineLatticeGrid(G, memo, INFINITY, 60000000L);  // same lattice, nothing refined
     Q.adapt.adapted = false;
     Q.adapt.skipped = e.what();
@@ -412,6 +417,11 @@ QuadMesh quadRemesh(const TriMesh& M, const SlitMap& S, const DomainLocator& loc
   base.quads = std::max(16L, long(std::lround(double(plain.quads.size()) * kAdaptBase)));
   RefineTarget rt{kAdaptLevels, 0, true, long(plain.quads.size())};
   QuadMesh best = buildQuadGrid(M, S, loc, base, rt);
+  if (!best.adapt.adapted) {  // it stopped at a cap row: the full-count tensor grid, and why
+    plain.adapt.skipped = best.adapt.skipped;
+    record(plain);
+    return plain;
+  }
   record(best);
   return best;
 }

@@ -4,10 +4,10 @@
 // the target. The result must be all-quad, manifold, consistently oriented and convex in the
 // lattice plane, with boundary edges only on Free row edges or on the untouched cap rows and
 // one valence-3 vertex per corner template; the only allowed failure is the refinement giving
-// up (InternalError) with a cap row present or past the face limit. A violation aborts.
+// up (LatticeRefinementStopped) with a cap row present or past the face limit. A violation aborts.
+#include <cmath>
 #include <cstdio>
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "adaptive_grid_properties.h"
@@ -41,6 +41,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   for (size_t e = size_t(g.columns); e < size_t(g.rows) * size_t(g.columns); ++e)
     if (next() % 5 == 0) g.hedge[e] = LatticeGrid::Free;
+  // A slit spans at least two edges (as in the remesh): lone Free edges go.
+  for (long r = 1; r < g.rows; ++r)
+    for (long j = 0; j < g.columns; ++j)
+      if (g.edge(r, j) == LatticeGrid::Free && g.edge(r, j - 1) != LatticeGrid::Free && g.edge(r, j + 1) != LatticeGrid::Free)
+        g.hedge[size_t(r) * size_t(g.columns) + size_t(j)] = LatticeGrid::Interior;
   std::vector<uint8_t> field;
   while (at < size) field.push_back(next());
   if (field.empty()) field.push_back(0);
@@ -54,15 +59,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   AdaptiveGrid A;
   try {
     A = refineLatticeGrid(g, sizeOf, target, max_faces);
-  } catch (const InternalError& e) {
-    // Giving up is allowed at a cap row or past the face limit; anything else (a hanging
-    // point left) is a finding.
-    const std::string why = e.what();
-    require((caps != 0 && why.find("cap's row") != std::string::npos) || why.find("more than") != std::string::npos,
-            "refinement failed for another reason");
+  } catch (const LatticeRefinementStopped& e) {
+    // Giving up is allowed past the face limit or at a cap row; any other exception (an
+    // InternalError: a hanging point left) is a finding.
+    require(e.face_limit || caps != 0, "gave up at a cap row without one");
     return 0;
   }
   const test::Checked c = test::check(g, A);
+  const test::Checked base = test::check(g, refineLatticeGrid(g, sizeOf, INFINITY, max_faces));
+  require(c.euler == base.euler, "the topology changed (a slit stitched or torn)");
   require(c.bad_edges == 0, "a directed edge used twice");
   require(c.concave == 0, "a concave or degenerate quad");
   long fixed_edges = 0;

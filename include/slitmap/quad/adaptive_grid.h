@@ -29,6 +29,8 @@
 
 #include <array>
 #include <functional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace slitmap {
@@ -56,15 +58,26 @@ struct AdaptiveGrid {
   long refined = 0;                       // squares split in four
   long turns = 0;                         // corner templates: one valence-3 and one valence-5 vertex each
   long passes = 0;                        // faces split in two by a line passing through
-  int levels_used = 0;
+  int levels_used = 0;                    // the deepest split-in-four (or long-side) step taken
 };
 
-// The surface size of the lattice square [x0, x1] x [y0, y1] (x1 may equal the period).
+// The surface size of the lattice face [x0, x1] x [y0, y1] (x1 may equal the period).
 using LatticeFaceSize = std::function<double(long x0, long y0, long x1, long y1)>;
 
-// Refines every square of level < grid.levels whose size exceeds `target` (cells within two
-// rows of a Fixed edge excepted) and resolves the hanging points. levels = 0 or target = inf:
-// the base grid itself. Throws InternalError past `max_faces` faces.
+// The refinement stopped where it may: a line would have to end on a Fixed (cap) row, or the
+// faces would exceed max_faces. The caller keeps the tensor grid (or a coarser target).
+class LatticeRefinementStopped : public std::runtime_error {
+ public:
+  LatticeRefinementStopped(const std::string& why, bool face_limit) : std::runtime_error(why), face_limit(face_limit) {}
+  bool face_limit;  // else: a cap row
+};
+
+// Refines, in up to 2 x grid.levels rounds, every face (not a corner template, not within two
+// rows of a Fixed edge, at least 2 lattice units on a side) whose size exceeds `target`:
+// faces under 2:1 into four, longer ones across their long side; then resolves the hanging
+// points. target = inf: the base grid itself. Throws LatticeRefinementStopped (above), and
+// InternalError for a malformed grid (fewer than 4 columns, rows 0 and `rows` not Free or
+// Fixed) or a hanging point left (a bug).
 AdaptiveGrid refineLatticeGrid(const LatticeGrid& grid, const LatticeFaceSize& size, double target, long max_faces);
 
 }  // namespace slitmap

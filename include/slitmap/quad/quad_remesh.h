@@ -51,7 +51,7 @@ struct QuadOptions {
 
 // Auto refinement: when p95 / p50 of the square grid's longest quad sides exceeds
 // kAdaptSpread. The base grid then takes kAdaptBase of the requested count and every face
-// whose deviation from the input exceeds tau is refined, at most kAdaptLevels times (4x
+// whose deviation from the input exceeds tau is refined, at most kAdaptLevels times (8x
 // finer), tau searched so the total meets the request: refinement goes where the quads
 // miss the surface, not merely where they are large, which keeps the transitions (two
 // irregular vertices each) few. --max-edge refines by size instead, up to kMaxEdgeLevels
