@@ -41,7 +41,7 @@ class Refiner {
       for (long j = 0; j < g.columns; ++j) newFace(j * S_, r * S_, (j + 1) * S_, (r + 1) * S_, 0);
   }
 
-  void refineLevel(int level, const LatticeFaceSize& size, double target) {
+  void refineRound(const LatticeFaceSize& size, double target) {
     std::vector<size_t> pick;
     for (size_t i = 0; i < faces_.size(); ++i) {
       const Face& f = faces_[i];
@@ -50,7 +50,6 @@ class Refiner {
     }
     // Faces under 2:1 split in four; longer faces (2:1 and more) across their long side only,
     // which makes them squarer.
-    (void)level;
     for (size_t i : pick) {
       const Face f = faces_[i];
       const long w = f.x1 - f.x0, h = f.y1 - f.y0;
@@ -346,7 +345,7 @@ AdaptiveGrid refineLatticeGrid(const LatticeGrid& grid, const LatticeFaceSize& s
     if (grid.edge(0, j) == LatticeGrid::Interior || grid.edge(grid.rows, j) == LatticeGrid::Interior)
       throw InternalError("refineLatticeGrid: the first and last rows must be Free or Fixed");
   Refiner R(grid, max_faces);
-  for (int round = 1; round <= 2 * grid.levels; ++round) R.refineLevel(round, size, target);
+  for (int round = 1; round <= 2 * grid.levels; ++round) R.refineRound(size, target);
   return R.finish();
 }
 
