@@ -11,6 +11,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SLITMAP_USE_CHOLMOD "Use SuiteSparse CHOLMOD for the sparse solves" ON)
+option(SLITMAP_USE_HYPRE "Build the AMG-PCG solver path (hypre BoomerAMG, --solver amg)" ON)
 option(SLITMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLITMAP_SANITIZE "Instrument everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SLITMAP_FUZZ "Build the libFuzzer targets (clang; implies SLITMAP_SANITIZE)" OFF)
@@ -99,9 +100,25 @@ target_link_libraries(slitmap_io PUBLIC slitmap_util PRIVATE TinyGLTF::TinyGLTF)
 slitmap_stage(repair src/repair/mesh_clean.cpp src/repair/topology.cpp)
 target_link_libraries(slitmap_repair PUBLIC slitmap_io)
 
-slitmap_stage(map src/map/cotan_laplacian.cpp src/map/sparse_solver.cpp src/map/slit_map.cpp src/map/map_quality.cpp
-  src/map/domain_locator.cpp src/map/mapped_mesh_io.cpp)
+slitmap_stage(map src/map/cotan_laplacian.cpp src/map/sparse_solver.cpp src/map/amg_pcg.cpp src/map/slit_map.cpp
+  src/map/map_quality.cpp src/map/domain_locator.cpp src/map/mapped_mesh_io.cpp)
 target_link_libraries(slitmap_map PUBLIC slitmap_repair ${CMAKE_DL_LIBS})
+# hypre (Debian libhypre-dev 2.26) is an MPI build: no CMake config of its own; it needs
+# MPI's C headers and library (Open MPI from mpi-default-dev), found with FindMPI.
+if(SLITMAP_USE_HYPRE)
+  find_path(HYPRE_INCLUDE_DIR HYPRE_parcsr_ls.h PATH_SUFFIXES hypre)
+  find_library(HYPRE_LIBRARY HYPRE)
+  set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only, called from C++
+  find_package(MPI COMPONENTS CXX)
+  if(HYPRE_INCLUDE_DIR AND HYPRE_LIBRARY AND MPI_CXX_FOUND)
+    message(STATUS "slitmap: hypre found (${HYPRE_LIBRARY}); --solver amg available")
+    target_include_directories(slitmap_map SYSTEM PRIVATE ${HYPRE_INCLUDE_DIR})
+    target_link_libraries(slitmap_map PRIVATE ${HYPRE_LIBRARY} MPI::MPI_CXX)
+    target_compile_definitions(slitmap_map PRIVATE SLITMAP_HAVE_HYPRE=1)
+  else()
+    message(WARNING "slitmap: hypre or MPI not found; only the CHOLMOD solver is built (--solver amg unavailable)")
+  endif()
+endif()
 if(SLITMAP_HAVE_CHOLMOD)
   target_include_directories(slitmap_map PRIVATE ${CHOLMOD_INCLUDE_DIR})
   target_link_libraries(slitmap_map PUBLIC ${CHOLMOD_LIBRARY})

@@ -1,10 +1,15 @@
 // Benchmark of `slitmap map` (not a test): generated bumpy sheets with 8 boundary loops at
-// several sizes, each run in a fresh child process (so peak memory is per size), R repeats,
-// medians printed as a Markdown table. Also times, on the same meshes, the floor any linear
-// conformal map pays: one CHOLMOD factorization + solve of the Dirichlet cotan Laplacian,
-// with AMD and with METIS ordering.
+// several sizes, each run in a fresh child process (so peak memory is per run), R repeats,
+// medians printed as a Markdown table. The map runs twice per size, with --solver cholmod
+// and with --solver amg (hypre BoomerAMG-PCG), side by side. Also times, on the same
+// meshes, the floor any linear conformal map with a direct solver pays: one CHOLMOD
+// factorization + solve of the Dirichlet cotan Laplacian, with AMD (and METIS up to 4M
+// triangles: its analysis alone takes longer than the map beyond).
+// CHOLMOD runs are skipped above --cholmod-max triangles (the 20M factor needs ~16 GB).
+// --plot FILE.png draws time and peak memory against size with gnuplot (if installed).
 //
 // usage: slitmap_bench [--sizes 10000,100000,1000000,4000000] [--repeats 3] [--dir /tmp]
+//                      [--cholmod-max 10000000] [--plot bench.png]
 #include <malloc.h>
 
 #include <Eigen/Sparse>
@@ -53,11 +58,13 @@ void writeBinaryPly(const std::string& path, const SourceMesh& m) {
 }
 
 // One measurement in this process; returns "key=value" pairs.
-std::map<std::string, double> measure(const std::string& ply, Ordering floor_ordering, bool floor_only) {
+std::map<std::string, double> measure(const std::string& ply, Ordering floor_ordering, bool floor_only,
+                                      SolverKind method = SolverKind::Cholmod) {
   std::map<std::string, double> out;
   if (!floor_only) {
     MapRequest req;
     req.input = ply;
+    req.map.solver = method;
     Progress p(true);
     const double t0 = now();
     MapResult r = runSlitMap(req, p);
@@ -67,6 +74,8 @@ std::map<std::string, double> measure(const std::string& ply, Ordering floor_ord
     out["flipped"] = double(r.quality.flipped_triangles);
     out["residual"] = std::max(r.map.residual_u, r.map.residual_v);
     out["peak_mb"] = peakMemoryMiB();
+    out["iterations"] = double(r.map.iterations);
+    out["log_rho"] = r.map.log_rho;
     return out;
   }
   // The floor: Dirichlet cotan Laplacian on the cleaned mesh, one factorization + solve.
@@ -98,6 +107,29 @@ std::map<std::string, double> measure(const std::string& ply, Ordering floor_ord
 }
 
 
+// Time and peak memory against size, drawn by gnuplot from a data file beside the PNG.
+void plot(const std::string& png, const std::string& data) {
+  const std::string script = png + ".gp";
+  FILE* f = std::fopen(script.c_str(), "w");
+  if (!f) return;
+  std::fprintf(f,
+               "set terminal pngcairo size 1100,450 font ',10'\nset output '%s'\nset multiplot layout 1,2\n"
+               "set logscale xy\nset grid\nset key top left\nset xlabel 'triangles'\n"
+               "set ylabel 'seconds'\nset title 'slitmap map: time'\n"
+               "plot '%s' u 1:2 w lp t 'map, CHOLMOD', '' u 1:4 w lp t 'map, AMG-PCG', '' u 1:6 w lp dt 2 t 'floor: AMD factor+solve'\n"
+               "set ylabel 'MB'\nset title 'slitmap map: peak memory'\n"
+               "plot '%s' u 1:3 w lp t 'CHOLMOD', '' u 1:5 w lp t 'AMG-PCG', 10240 w l dt 3 t '10 GB'\n"
+               "unset multiplot\n",
+               png.c_str(), data.c_str(), data.c_str());
+  std::fclose(f);
+  const std::string cmd = "gnuplot '" + script + "' 2>&1";
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    std::printf("\n(no gnuplot: install gnuplot-nox for the plot; data in %s)\n", data.c_str());
+    return;
+  }
+  if (std::system(cmd.c_str()) == 0) std::printf("\nplot: %s (data %s)\n", png.c_str(), data.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,7 +137,8 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   std::vector<long> sizes = {10000, 100000, 1000000, 4000000};
   int repeats = 3;
-  std::string dir = "/tmp";
+  long cholmod_max = 10000000, metis_max = 4000000;
+  std::string dir = "/tmp", png;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--sizes")) {
       sizes.clear();
@@ -114,42 +147,78 @@ int main(int argc, char** argv) {
       while (std::getline(ss, t, ',')) sizes.push_back(std::stol(t));
     } else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--dir")) dir = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--cholmod-max")) cholmod_max = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--plot")) png = argv[i + 1];
   }
-  std::printf("| triangles | load | clean | topology | assemble | factorize | solve u | cut | solve v | quality | total map "
-              "| peak MB | floor AMD (analyze+factor / solve) | floor METIS | map / floor AMD | flipped |\n");
+  std::printf("| triangles | load | clean | topology | assemble | CHOLMOD factorize + 2 solves | **map, CHOLMOD** | peak MB "
+              "| AMG setup + 2 solves (iterations) | **map, AMG** | peak MB | MB per Mtri (best) "
+              "| floor AMD (analyze+factor / solve) | floor METIS | best map / floor AMD | flipped |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  double prev_total = 0, prev_faces = 0;
-  std::vector<std::string> growth;
+  struct Row { double faces, chol, chol_mb, amg, amg_mb, floor; };
+  std::vector<Row> rows;
   for (long target : sizes) {
     const std::string ply = dir + "/slitmap_bench_" + std::to_string(target) + ".ply";
     writeBinaryPly(ply, makeBenchmarkSheet(target));
-    std::map<std::string, std::vector<double>> runs, famd, fmetis;
+    const bool chol = target <= cholmod_max, metis = target <= metis_max;
+    std::map<std::string, std::vector<double>> runs, amg, famd, fmetis;
     for (int r = 0; r < repeats; ++r) {
-      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, false); })) runs[k].push_back(v);
-      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, true); })) famd[k].push_back(v);
-      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Metis, true); })) fmetis[k].push_back(v);
+      if (chol) {
+        for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, false); })) runs[k].push_back(v);
+        for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, true); })) famd[k].push_back(v);
+      }
+      for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, false, SolverKind::Amg); }))
+        amg[k].push_back(v);
+      if (metis)
+        for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Metis, true); })) fmetis[k].push_back(v);
     }
     auto m = [&](const char* k) { return median(runs[k]); };
-    const double faces = m("faces"), total = m("total");
-    std::printf("| %.0f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | **%.3f** | %.0f | %.3f (%.3f+%.3f / %.3f) | "
-                "%.3f (%.3f+%.3f) | %.2f | %.0f |\n",
-                faces, m("load"), m("clean"), m("topology"), m("assemble"), m("factorize"), m("solve_u"), m("cut"),
-                m("solve_v"), m("quality"), total, m("peak_mb"), median(famd["floor"]), median(famd["analyze"]),
-                median(famd["factor"]), median(famd["solve"]), median(fmetis["floor"]), median(fmetis["analyze"]),
-                median(fmetis["factor"]), total / median(famd["floor"]), m("flipped"));
-    std::fflush(stdout);
-    if (prev_total > 0) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "%.0f -> %.0f: exponent %.2f", prev_faces, faces,
-                    std::log(total / prev_total) / std::log(faces / prev_faces));
-      growth.push_back(buf);
+    auto a = [&](const char* k) { return median(amg[k]); };
+    auto& base = chol ? runs : amg;  // the stages before the solver are the same code in both
+    auto b = [&](const char* k) { return median(base[k]); };
+    const double faces = b("faces"), total = m("total"), atotal = a("total"), floor_amd = median(famd["floor"]);
+    const double best = chol ? std::min(total, atotal) : atotal;
+    const double best_mb = chol && total < atotal ? m("peak_mb") : a("peak_mb");
+    char cholcol[160] = "skipped", cholt[32] = "—", cholmb[32] = "—", floorc[160] = "—", metisc[96] = "—", ratio[32] = "—";
+    if (chol) {
+      std::snprintf(cholcol, sizeof cholcol, "%.3f + %.3f", m("factorize"), m("solve_u") + m("solve_v"));
+      std::snprintf(cholt, sizeof cholt, "**%.3f**", total);
+      std::snprintf(cholmb, sizeof cholmb, "%.0f", m("peak_mb"));
+      std::snprintf(floorc, sizeof floorc, "%.3f (%.3f+%.3f / %.3f)", floor_amd, median(famd["analyze"]),
+                    median(famd["factor"]), median(famd["solve"]));
+      std::snprintf(ratio, sizeof ratio, "%.2f", best / floor_amd);
     }
-    prev_total = total;
-    prev_faces = faces;
+    if (metis)
+      std::snprintf(metisc, sizeof metisc, "%.3f (%.3f+%.3f)", median(fmetis["floor"]), median(fmetis["analyze"]),
+                    median(fmetis["factor"]));
+    std::printf("| %.0f | %.3f | %.3f | %.3f | %.3f | %s | %s | %s | %.3f + %.3f (%.0f) | **%.3f** | %.0f | %.0f | %s | %s | %s | %.0f |\n",
+                faces, b("load"), b("clean"), b("topology"), b("assemble"), cholcol, cholt, cholmb, a("factorize"),
+                a("solve_u") + a("solve_v"), a("iterations"), atotal, a("peak_mb"), best_mb / (faces / 1e6), floorc,
+                metisc, ratio, b("flipped"));
+    std::fflush(stdout);
+    rows.push_back({faces, chol ? total : NAN, chol ? m("peak_mb") : NAN, atotal, a("peak_mb"), chol ? floor_amd : NAN});
     std::remove(ply.c_str());
   }
-  std::printf("\nGrowth of total map time (t ~ n^k):\n");
-  for (const auto& g : growth) std::printf("  %s\n", g.c_str());
+  std::printf("\nGrowth of the map's time, t ~ n^k (CHOLMOD / AMG):\n");
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const double lr = std::log(rows[i].faces / rows[i - 1].faces);
+    std::printf("  %.0f -> %.0f: %.2f / %.2f\n", rows[i - 1].faces, rows[i].faces, std::log(rows[i].chol / rows[i - 1].chol) / lr,
+                std::log(rows[i].amg / rows[i - 1].amg) / lr);
+  }
+  if (rows.size() >= 2)
+    std::printf("  %.0f -> %.0f (AMG): %.2f\n", rows.front().faces, rows.back().faces,
+                std::log(rows.back().amg / rows.front().amg) / std::log(rows.back().faces / rows.front().faces));
   std::printf("(medians of %d runs; each run in a fresh process)\n", repeats);
+  if (!png.empty()) {
+    const std::string data = png + ".dat";
+    if (FILE* f = std::fopen(data.c_str(), "w")) {
+      std::fprintf(f, "# triangles map_cholmod_s peak_cholmod_mb map_amg_s peak_amg_mb floor_amd_s\n");
+      for (const auto& r : rows)
+        std::fprintf(f, "%.0f %s %s %.4f %.1f %s\n", r.faces, std::isnan(r.chol) ? "NaN" : std::to_string(r.chol).c_str(),
+                     std::isnan(r.chol_mb) ? "NaN" : std::to_string(r.chol_mb).c_str(), r.amg, r.amg_mb,
+                     std::isnan(r.floor) ? "NaN" : std::to_string(r.floor).c_str());
+      std::fclose(f);
+      plot(png, data);
+    }
+  }
   return 0;
 }

@@ -7,6 +7,8 @@ PKGS=(
   build-essential cmake pkg-config
   libeigen3-dev libopenmesh-dev libosd-dev libtinygltf-dev libopenimageio-dev
   libsuitesparse-dev libopenblas0-pthread nlohmann-json3-dev openimageio-tools
+  libhypre-dev   # the AMG-PCG solver path (--solver amg; pulls Open MPI)
+  gnuplot-nox    # slitmap_bench's plot of time and memory against size
   chromium
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3   # tools/sanitize.sh and tools/fuzz.sh (libFuzzer, ASan, UBSan)

@@ -40,7 +40,7 @@ void printCageHelp() {
       "                   --slit-gap PX as for atlas\n"
       "  --displaced FILE.obj  write the rebuilt surface (limit + map at --level K)\n"
       "  --threads N      bake threads (default 2)\n"
-      "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
+      "  --outer I --inner J --ordering O --solver S --json FILE  as for map\n%s",
       kCommonHelp);
 }
 
@@ -100,7 +100,7 @@ CageRequest cageRequest(const Args& a, const std::string& input, bool displaceme
 
 int cmdCage(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--limit", "--level", "--grade", "--adapt", "--max-edge",
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--solver", "--quads", "--limit", "--level", "--grade", "--adapt", "--max-edge",
                  "--displacement", "--displacement-mode", "--size", "--layout", "--slit-gap", "--displaced", "--threads"});
   Args a("cage", argv, values, {"--quiet", "--no-fit", "--allow-external-files"});
   if (a.help()) {

@@ -52,7 +52,7 @@ int cmdInfo(const std::vector<std::string>& argv) {
 
 int cmdMap(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--domain", "--outer", "--inner", "--ordering"});
+  values.insert({"-o", "--output", "--domain", "--outer", "--inner", "--ordering", "--solver"});
   Args a("map", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap map MESH -o OUT.obj|OUT.ply [options]\n\n"
@@ -66,7 +66,9 @@ int cmdMap(const std::vector<std::string>& argv) {
                 "  --outer far        puncture both ends of a longest geodesic and make them gamma_0\n"
                 "                     and gamma_1 (every hole becomes a slit; no --inner)\n"
                 "  --json FILE        the JSON report (schema in docs/cli.md)\n"
-                "  --ordering O       fill-reducing ordering: amd (default), metis, auto\n%s",
+                "  --ordering O       fill-reducing ordering: amd (default), metis, auto\n"
+                "  --solver S         auto (default: AMG-PCG from 300k unknowns, else CHOLMOD),\n"
+                "                     cholmod, amg (the report's solver_details.reason says why)\n%s",
                 kCommonHelp);
     return 0;
   }
@@ -90,7 +92,7 @@ int cmdMap(const std::vector<std::string>& argv) {
 
 int cmdQuad(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--quads", "--edge-length", "--grade", "--adapt", "--max-edge"});
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--solver", "--quads", "--edge-length", "--grade", "--adapt", "--max-edge"});
   Args a("quad", argv, values, {"--quiet", "--allow-external-files"});
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
@@ -109,7 +111,7 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "                     corner adds one valence-3 and one valence-5 vertex); auto\n"
                 "                     (default): when p95/p50 of the square grid's quad sizes exceeds 5\n"
                 "  --max-edge L       refine every quad longer than L (mesh units; up to 16x finer)\n"
-                "  --outer I --inner J --ordering O --json FILE  as for map\n%s",
+                "  --outer I --inner J --ordering O --solver S --json FILE  as for map\n%s",
                 kCommonHelp);
     return 0;
   }

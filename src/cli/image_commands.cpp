@@ -33,7 +33,7 @@ namespace {
 
 const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake", "--outer", "--inner", "--samples",
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
-                                            "--puncture", "--cut", "--cuts", "--ordering", "--texture", "--threads", "--surface",
+                                            "--puncture", "--cut", "--cuts", "--ordering", "--solver", "--texture", "--threads", "--surface",
                                             "--quads", "--level", "--layout", "--layout-coarse", "--layout-iterations", "--max-faces",
                                             "--max-memory"};
 // export and run also take the displacement mode of their limit surface.
@@ -62,6 +62,7 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
     req.map.map.inner = a.getInt("--inner", 1);
   }
   req.map.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  req.map.map.solver = parseSolverKind(a.get("--solver", "auto"));
   req.map.read.allow_external_files = a.has("--allow-external-files");
   applyMemoryBudget(a);
   req.map.read.max_faces = maxFacesFlag(a);
@@ -119,7 +120,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "  --texture FILE  base-colour image to bake from instead of the mesh's own (MTL/glTF)\n"
         "  --texture-flip-v  sample that image at (s, 1 - t) (v-down UVs)\n"
         "  --threads T     baking threads (default 2; the images do not depend on it)\n"
-        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --cut X,Y,Z --ordering O  as for map\n"
+        "  --outer I --inner J --weld EPS --component K --puncture X,Y,Z --cut X,Y,Z --ordering O --solver S  as for map\n"
         "  --outer auto    gamma_0 and gamma_1 chosen among the 5 longest loops by the even layout's\n"
         "                  texture efficiency (one map and a small layout per pair; report: loop_choice)\n"
         "  --outer far     gamma_0 and gamma_1 are punctures at both ends of a longest geodesic (as for map)\n"
@@ -163,7 +164,7 @@ int cmdExport(const std::vector<std::string>& argv) {
         "  --bake LIST     color,normal (default both)\n"
         "  --layout even|conformal --size N --aspect 1 --samples S --slit-gap PX --depth 8|16\n"
         "  --texture F --texture-flip-v --outer I --inner J --weld EPS --component K\n"
-        "  --puncture X,Y,Z --cut X,Y,Z --ordering O --threads T   as for atlas and map\n"
+        "  --puncture X,Y,Z --cut X,Y,Z --ordering O --solver S --threads T   as for atlas and map\n"
         "  --npot          allow image sides that are not powers of two (default: powers of two)\n"
         "  --json FILE     the report (atlas report plus \"gltf\")\n");
     return 0;

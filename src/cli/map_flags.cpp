@@ -76,6 +76,7 @@ MapRequest mapRequest(const Args& a, const std::string& input) {
     req.map.inner = a.getInt("--inner", 1);
   }
   req.map.ordering = parseOrdering(a.get("--ordering", "amd"));
+  req.map.solver = parseSolverKind(a.get("--solver", "auto"));
   req.read.allow_external_files = a.has("--allow-external-files");
   req.read.max_faces = maxFacesFlag(a);
   return req;

@@ -148,7 +148,8 @@ nlohmann::json mapReport(const MapResult& R, const Progress& progress) {
   j["cut"] = {{"vertices", S.cut.size()}, {"length", S.cut_length}};
   j["solver"] = S.solver;
   j["solver_details"] = {{"ordering", S.ordering}, {"unknowns", S.unknowns}, {"factor_nonzeros", S.factor_nonzeros},
-                         {"factorizations", 1}, {"solves", 2}};
+                         {"factorizations", 1}, {"solves", 2}, {"reason", S.solver_reason},
+                         {"iterations", S.iterations}};
   addRunStats(j, progress);
   return j;
 }

@@ -32,21 +32,67 @@ std::vector<double> edgeCotanWeights(const TriMesh& M, const std::vector<double>
   return w;
 }
 
+// Built straight into compressed columns (two passes over the edges, then each column's few
+// entries sorted and merged) rather than through triplets: setFromTriplets sorts a
+// transposed copy and held three times the final memory; at 20M triangles it took 9.6 s.
 Eigen::SparseMatrix<double> assembleReducedLaplacian(const TriMesh& M, const std::vector<double>& ew,
                                                      const std::vector<int>& col, int n) {
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(M.n_edges() * 3);
-  for (auto e : M.edges()) {
+  const size_t nn = size_t(n);
+  std::vector<int> start(nn + 1, 0);
+  for (size_t c = 0; c < nn; ++c) start[c + 1] = 1;  // the diagonal
+  auto ends = [&](EdgeHandle e, int& ci, int& cj) {
     auto h = M.halfedge_handle(e, 0);
-    const int ci = col[size_t(M.from_vertex_handle(h).idx())], cj = col[size_t(M.to_vertex_handle(h).idx())];
-    if (ci == cj && ci >= 0) continue;
-    const double w = ew[size_t(e.idx())];
-    if (ci >= 0) trip.emplace_back(ci, ci, w);
-    if (cj >= 0) trip.emplace_back(cj, cj, w);
-    if (ci >= 0 && cj >= 0) trip.emplace_back(std::max(ci, cj), std::min(ci, cj), -w);
+    ci = col[size_t(M.from_vertex_handle(h).idx())];
+    cj = col[size_t(M.to_vertex_handle(h).idx())];
+  };
+  for (auto e : M.edges()) {
+    int ci, cj;
+    ends(e, ci, cj);
+    if (ci >= 0 && cj >= 0 && ci != cj) ++start[size_t(std::min(ci, cj)) + 1];
   }
+  for (size_t c = 0; c < nn; ++c) start[c + 1] += start[c];
+  std::vector<int> row(size_t(start[nn]));
+  std::vector<double> val(size_t(start[nn]), 0.0);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (size_t c = 0; c < nn; ++c) row[size_t(fill[c]++)] = int(c);  // the diagonal first
+  for (auto e : M.edges()) {
+    int ci, cj;
+    ends(e, ci, cj);
+    if (ci == cj) continue;
+    const double w = ew[size_t(e.idx())];
+    if (ci >= 0) val[size_t(start[size_t(ci)])] += w;
+    if (cj >= 0) val[size_t(start[size_t(cj)])] += w;
+    if (ci >= 0 && cj >= 0) {
+      const int k = fill[size_t(std::min(ci, cj))]++;
+      row[size_t(k)] = std::max(ci, cj);
+      val[size_t(k)] = -w;
+    }
+  }
+  // Sort each column's off-diagonal entries by row and merge repeats (several edges into
+  // one loop's unknown), compacting in place.
   Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(trip.begin(), trip.end());
+  std::vector<std::pair<int, double>> buf;
+  int w = 0;
+  std::vector<int> outer(nn + 1, 0);
+  for (size_t c = 0; c < nn; ++c) {
+    buf.clear();
+    for (int k = start[c] + 1; k < start[c + 1]; ++k) buf.emplace_back(row[size_t(k)], val[size_t(k)]);
+    std::sort(buf.begin(), buf.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const double diag = val[size_t(start[c])];
+    outer[c] = w;
+    row[size_t(w)] = int(c);
+    val[size_t(w++)] = diag;
+    for (size_t i = 0; i < buf.size(); ++i) {
+      if (i > 0 && buf[i].first == buf[i - 1].first) { val[size_t(w - 1)] += buf[i].second; continue; }
+      row[size_t(w)] = buf[i].first;
+      val[size_t(w++)] = buf[i].second;
+    }
+  }
+  outer[nn] = w;
+  A.resizeNonZeros(w);
+  std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
+  std::copy(row.begin(), row.begin() + w, A.innerIndexPtr());
+  std::copy(val.begin(), val.begin() + w, A.valuePtr());
   return A;
 }
 

@@ -295,11 +295,8 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   const Eigen::SparseMatrix<double> A = assembleReducedLaplacian(M, ew, C.col, C.nc);
 
   progress.begin("factorize");
-  SpdSolver solver(opt.ordering);
+  SpdSolver solver(opt.ordering, chooseSolver(opt.solver, C.nc));
   solver.factorize(A);
-  S.solver = solver.name();
-  S.ordering = solver.ordering();
-  S.factor_nonzeros = solver.factorNonzeros();
 
   progress.begin("solve_u");
   const std::vector<double> F = solveU(M, loops, opt, C, ew, solver, S);
@@ -311,6 +308,13 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   std::vector<double> vt(M.n_vertices());
   solveV(M, hw, ew, C, d, solver, S, vt);
   loopRangesOfV(loops, vt, S);
+  // What ran (an automatic AMG choice may have fallen back to CHOLMOD in a solve).
+  S.solver = solver.name();
+  S.ordering = solver.ordering();
+  S.solver_reason = solver.choice().reason;
+  S.factor_nonzeros = solver.factorNonzeros();
+  S.iterations = solver.iterations();
+  S.setup_seconds = solver.factorSeconds();
   progress.end();
   return S;
 }

@@ -3,8 +3,12 @@
 #include <dlfcn.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
+#include "slitmap/map/amg_pcg.h"
 #include "slitmap/util/error.h"
 
 #ifdef SLITMAP_HAVE_CHOLMOD
@@ -37,7 +41,72 @@ std::string orderingName(Ordering o) {
   return "?";
 }
 
+SolverKind parseSolverKind(const std::string& name) {
+  if (name == "auto") return SolverKind::Auto;
+  if (name == "cholmod") return SolverKind::Cholmod;
+  if (name == "amg") return SolverKind::Amg;
+  throw InputError("--solver: unknown solver '" + name + "' (expected auto, cholmod or amg)");
+}
+
+std::string solverKindName(SolverKind k) {
+  switch (k) {
+    case SolverKind::Auto: return "auto";
+    case SolverKind::Cholmod: return "cholmod";
+    case SolverKind::Amg: return "amg";
+  }
+  return "?";
+}
+
+namespace {
+// MemAvailable from /proc/meminfo in bytes (0 when unknown).
+double availableMemoryBytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (in >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024.0;
+  return 0;
+}
+
+// Bytes of an AMD-ordered supernodal Cholesky factor of a surface-mesh Laplacian with n
+// unknowns: nnz(L) ~ 9.5 n log2 n on the benchmark sheets and corpus scans (fitted to
+// CHOLMOD's lnz; nested dissection's bound for planar graphs is O(n log n)), 8 bytes per
+// value plus a quarter for CHOLMOD's workspace and indices.
+double choleskyBytesEstimate(long n) { return n > 1 ? 1.25 * 8.0 * 9.5 * double(n) * std::log2(double(n)) : 0; }
+}  // namespace
+
+SolverChoice chooseSolver(SolverKind requested, long unknowns) {
+  SolverChoice c;
+  char buf[256];
+  if (requested == SolverKind::Cholmod) {
+    c = {SolverKind::Cholmod, false, "asked for (--solver cholmod)"};
+    return c;
+  }
+  if (requested == SolverKind::Amg) {
+    if (!AmgPcg::available())
+      throw InputError("--solver amg: this slitmap was built without hypre (install libhypre-dev and rebuild)");
+    c = {SolverKind::Amg, false, "asked for (--solver amg)"};
+    return c;
+  }
+  if (!AmgPcg::available()) return {SolverKind::Cholmod, true, "built without hypre: the direct solver is the only one"};
+  if (unknowns >= kAmgUnknowns) {
+    std::snprintf(buf, sizeof buf, "%ld unknowns >= %ld, where AMG-PCG is faster than the factorization", unknowns,
+                  kAmgUnknowns);
+    return {SolverKind::Amg, true, buf};
+  }
+  const double need = choleskyBytesEstimate(unknowns), have = availableMemoryBytes();
+  if (have > 0 && need > 0.5 * have) {
+    std::snprintf(buf, sizeof buf, "the Cholesky factor (~%.0f MB) would take over half the available memory (%.0f MB)",
+                  need / 1048576.0, have / 1048576.0);
+    return {SolverKind::Amg, true, buf};
+  }
+  std::snprintf(buf, sizeof buf, "%ld unknowns < %ld, where the factorization is faster", unknowns, kAmgUnknowns);
+  return {SolverKind::Cholmod, true, buf};
+}
+
 struct SpdSolver::Impl {
+  AmgPcg amg;
 #ifdef SLITMAP_HAVE_CHOLMOD
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
 #else
@@ -59,10 +128,15 @@ void pinBlasThreads() {
 }
 }  // namespace
 
-SpdSolver::SpdSolver(Ordering ordering) : impl_(new Impl), ordering_(ordering) { pinBlasThreads(); }
+SpdSolver::SpdSolver(Ordering ordering, SolverChoice method)
+    : impl_(new Impl), ordering_(ordering), choice_(std::move(method)) {
+  if (choice_.kind == SolverKind::Auto) choice_.kind = SolverKind::Cholmod;
+  pinBlasThreads();
+}
 SpdSolver::~SpdSolver() = default;
 
 std::string SpdSolver::name() const {
+  if (choice_.kind == SolverKind::Amg) return "hypre-boomeramg-pcg";
 #ifdef SLITMAP_HAVE_CHOLMOD
   return "cholmod-supernodal";
 #else
@@ -71,6 +145,7 @@ std::string SpdSolver::name() const {
 }
 
 std::string SpdSolver::ordering() const {
+  if (choice_.kind == SolverKind::Amg) return "none";
 #ifdef SLITMAP_HAVE_CHOLMOD
   return orderingName(ordering_);
 #else
@@ -80,6 +155,16 @@ std::string SpdSolver::ordering() const {
 
 void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   A_ = &A;
+  if (choice_.kind == SolverKind::Amg) {
+    impl_->amg.setup(A);
+    factor_s_ = impl_->amg.setupSeconds();
+    factor_nnz_ = 0;
+    return;
+  }
+  directFactorize(A);
+}
+
+void SpdSolver::directFactorize(const Eigen::SparseMatrix<double>& A) {
   auto t0 = std::chrono::steady_clock::now();
 #ifdef SLITMAP_HAVE_CHOLMOD
   auto& c = impl_->llt.cholmod();
@@ -112,6 +197,12 @@ void SpdSolver::refactorize(const Eigen::SparseMatrix<double>& A) {
     return;
   }
   A_ = &A;
+  if (choice_.kind == SolverKind::Amg) {
+    const double before = factor_s_;
+    impl_->amg.setup(A);
+    factor_s_ = before + impl_->amg.setupSeconds();
+    return;
+  }
   const auto t0 = std::chrono::steady_clock::now();
 #ifdef SLITMAP_HAVE_CHOLMOD
   impl_->llt.factorize(A);
@@ -124,30 +215,49 @@ void SpdSolver::refactorize(const Eigen::SparseMatrix<double>& A) {
   if (!ok) throw InternalError("sparse Cholesky refactorization failed: the system is not positive definite");
 }
 
-Eigen::VectorXd SpdSolver::solve(const Eigen::VectorXd& b, double* residual) const {
+// One application of the method's inverse: the factor, or PCG to kAmgTargetResidual from zero.
+Eigen::VectorXd SpdSolver::inverse(const Eigen::VectorXd& r) {
+  if (choice_.kind == SolverKind::Amg) {
+    int it = 0;
+    Eigen::VectorXd x = impl_->amg.solve(r, kAmgTargetResidual, kAmgMaxIterations, &it);
+    iterations_ += it;
+    return x;
+  }
+#ifdef SLITMAP_HAVE_CHOLMOD
+  return impl_->llt.solve(r);
+#else
+  return impl_->ldlt.solve(r);
+#endif
+}
+
+Eigen::VectorXd SpdSolver::solve(const Eigen::VectorXd& b, double* residual) {
   if (!A_) throw InternalError("SpdSolver::solve before factorize");
   const Eigen::SparseMatrix<double>& A = *A_;
   auto apply = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
     // A holds the lower triangle only.
     return A.selfadjointView<Eigen::Lower>() * x;
   };
-  auto inv = [&](const Eigen::VectorXd& r) -> Eigen::VectorXd {
-#ifdef SLITMAP_HAVE_CHOLMOD
-    return impl_->llt.solve(r);
-#else
-    return impl_->ldlt.solve(r);
-#endif
-  };
   const double bn = b.norm();
-  Eigen::VectorXd x = inv(b);
+  Eigen::VectorXd x = inverse(b);
   if (!x.allFinite()) throw InternalError("sparse solve produced NaN or infinite values");
   double rel = bn > 0 ? (b - apply(x)).norm() / bn : 0;
-  for (int it = 0; it < 3 && rel > 1e-12; ++it) {
-    Eigen::VectorXd x2 = x + inv(b - apply(x));
+  const double target = choice_.kind == SolverKind::Amg ? kAmgTargetResidual : 1e-12;
+  for (int it = 0; it < 3 && rel > target; ++it) {
+    Eigen::VectorXd x2 = x + inverse(b - apply(x));
     const double rel2 = (b - apply(x2)).norm() / bn;
     if (!(rel2 < rel)) break;
     x.swap(x2);
     rel = rel2;
+  }
+  if (choice_.kind == SolverKind::Amg && !(rel <= kAmgAcceptResidual)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "AMG-PCG reached only %.1e relative residual (%ld iterations)", rel, iterations_);
+    if (!choice_.automatic) throw InternalError(std::string(buf) + "; --solver cholmod solves this system directly");
+    // Automatic choice: the direct method instead, reported as such.
+    choice_.kind = SolverKind::Cholmod;
+    choice_.reason += std::string("; ") + buf + ", so CHOLMOD was used";
+    directFactorize(A);
+    return solve(b, residual);
   }
   if (residual) *residual = rel;
   return x;

@@ -28,6 +28,19 @@ struct UnionFind {
   }
 };
 
+// Counting sort: the items 0..n-1 grouped by key(i) in [0, nkeys), in index order inside a
+// group; start[k]..start[k+1] is group k. Linear, where a comparison sort of 60M half-edges
+// took seconds (issue 11); callers sort the few items of each group themselves.
+template <class Key>
+void groupByKey(size_t n, size_t nkeys, Key key, std::vector<int>& start, std::vector<int>& items) {
+  start.assign(nkeys + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++start[size_t(key(i)) + 1];
+  for (size_t k = 0; k < nkeys; ++k) start[k + 1] += start[k];
+  items.resize(n);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (size_t i = 0; i < n; ++i) items[size_t(fill[size_t(key(i))]++)] = int(i);
+}
+
 }  // namespace
 
 std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& P, double eps) {
@@ -121,14 +134,25 @@ void dropDegenerateFaces(const SourceMesh& src, const std::vector<int>& rep, Cle
 
 // 2b. Faces with the same three vertices (in any order) are kept once, the first in file order.
 void dropDuplicateFaces(CleanReport& R, std::vector<std::array<int, 3>>& F, std::vector<int>& src_face) {
-  std::vector<int> order(F.size());
-  std::iota(order.begin(), order.end(), 0);
   std::vector<std::array<int, 3>> keys(F.size());
-  for (size_t f = 0; f < F.size(); ++f) { keys[f] = F[f]; std::sort(keys[f].begin(), keys[f].end()); }
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
+  int nv = 0;
+  for (size_t f = 0; f < F.size(); ++f) {
+    keys[f] = F[f];
+    std::sort(keys[f].begin(), keys[f].end());
+    nv = std::max(nv, keys[f][2] + 1);
+  }
+  // Grouped by smallest vertex, then sorted by (key, file order) inside each group: the
+  // first of equal keys is the one kept.
+  std::vector<int> start, order;
+  groupByKey(F.size(), size_t(nv), [&](size_t f) { return keys[f][0]; }, start, order);
   std::vector<char> keep(F.size(), 1);
-  for (size_t i = 1; i < order.size(); ++i)
-    if (keys[order[i]] == keys[order[i - 1]]) { keep[order[i]] = 0; ++R.duplicate_faces; }
+  for (size_t g = 0; g + 1 < start.size(); ++g) {
+    auto b = order.begin() + start[g], e = order.begin() + start[g + 1];
+    if (e - b < 2) continue;
+    std::sort(b, e, [&](int x, int y) { return keys[size_t(x)] != keys[size_t(y)] ? keys[size_t(x)] < keys[size_t(y)] : x < y; });
+    for (auto it = b + 1; it != e; ++it)
+      if (keys[size_t(*it)] == keys[size_t(*(it - 1))]) { keep[size_t(*it)] = 0; ++R.duplicate_faces; }
+  }
   size_t w = 0;
   for (size_t f = 0; f < F.size(); ++f)
     if (keep[f]) { F[w] = F[f]; src_face[w] = src_face[f]; ++w; }
@@ -141,13 +165,23 @@ void dropDuplicateFaces(CleanReport& R, std::vector<std::array<int, 3>>& F, std:
 std::vector<int> pairHalfEdges(const std::vector<std::array<int, 3>>& F, CleanReport& R) {
   const int nf = int(F.size());
   std::vector<int> mate(size_t(3 * nf), -1);
+  // Half-edges grouped by their smaller vertex, each group sorted by (larger vertex, id):
+  // the order of a sort by (edge key, id), in linear time.
+  int nv = 0;
+  for (const auto& t : F) nv = std::max({nv, t[0] + 1, t[1] + 1, t[2] + 1});
+  auto lo = [&](size_t h) { return std::min(F[h / 3][h % 3], F[h / 3][(h + 1) % 3]); };
+  auto hi = [&](size_t h) { return std::max(F[h / 3][h % 3], F[h / 3][(h + 1) % 3]); };
+  std::vector<int> start, order;
+  groupByKey(size_t(3 * nf), size_t(nv), lo, start, order);
   std::vector<std::pair<unsigned long long, int>> edges(static_cast<size_t>(3 * nf));
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      unsigned a = unsigned(F[f][k]), b = unsigned(F[f][(k + 1) % 3]);
-      edges[size_t(3 * f + k)] = {(static_cast<unsigned long long>(std::min(a, b)) << 32) | std::max(a, b), 3 * f + k};
+  for (size_t g = 0; g + 1 < start.size(); ++g) {
+    for (int i = start[g]; i < start[g + 1]; ++i) {
+      const size_t h = size_t(order[size_t(i)]);
+      edges[size_t(i)] = {(static_cast<unsigned long long>(unsigned(lo(h))) << 32) | unsigned(hi(h)), int(h)};
     }
-  std::sort(edges.begin(), edges.end());
+    std::sort(edges.begin() + start[g], edges.begin() + start[g + 1]);
+  }
+  order = std::vector<int>();
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].first == edges[i].first) ++j;

@@ -30,6 +30,7 @@ struct SlitMapOptions {
   int outer = 0;
   int inner = 1;
   Ordering ordering = Ordering::Amd;
+  SolverKind solver = SolverKind::Auto;
 };
 
 struct SlitMap {
@@ -47,7 +48,10 @@ struct SlitMap {
   double residual_u = 0, residual_v = 0;  // relative residuals of the two solves
   double flux_error = 0;           // max deviation of loop fluxes from {+2pi, -2pi, 0}
   std::string solver, ordering;
+  std::string solver_reason;       // why this method (chooseSolver, or the AMG fallback)
   long unknowns = 0, factor_nonzeros = 0;
+  long iterations = 0;             // AMG: PCG iterations over both solves (0 for CHOLMOD)
+  double setup_seconds = 0;        // factorization, or AMG setup
 };
 
 // Computes u and v with one factorization and two solves. Requires mesh to be connected,

@@ -1,8 +1,14 @@
-// Sparse symmetric positive definite solves: CHOLMOD's supernodal Cholesky through Eigen's
-// CholmodSupport (Eigen's SimplicialLDLT when slitmap is built without CHOLMOD). One
-// factorization serves every right-hand side; each solve is checked by its relative
-// residual ||Ax - b|| / ||b|| and improved by iterative refinement until it is at most
-// 1e-12 (or stops improving), and the residual is reported, never assumed.
+// Sparse symmetric positive definite solves, by one of two methods:
+//  - direct: CHOLMOD's supernodal Cholesky through Eigen's CholmodSupport (Eigen's
+//    SimplicialLDLT when slitmap is built without CHOLMOD). One factorization serves every
+//    right-hand side.
+//  - amg: hypre BoomerAMG-preconditioned CG (amg_pcg.h), one AMG setup for every
+//    right-hand side; O(nnz) memory, for meshes whose Cholesky factor is slow or too big.
+// Each solve is checked by its own relative residual ||Ax - b|| / ||b|| computed here (not
+// the method's estimate) and improved by iterative refinement x += solve(b - Ax) until it
+// is at most 1e-12 (AMG: 1e-11; or stops improving); the residual is reported, never assumed. An AMG
+// solve that cannot reach 1e-10 falls back to CHOLMOD when the method was chosen
+// automatically, and is an error when it was asked for.
 #pragma once
 
 #include <Eigen/Sparse>
@@ -16,9 +22,33 @@ enum class Ordering { Amd, Metis, Auto };  // Auto: CHOLMOD's own choice (AMD, t
 Ordering parseOrdering(const std::string& name);  // "amd", "metis", "auto"; throws InputError
 std::string orderingName(Ordering o);
 
+// --solver: auto picks by size and available memory (chooseSolver).
+enum class SolverKind { Auto, Cholmod, Amg };
+SolverKind parseSolverKind(const std::string& name);  // "auto", "cholmod", "amg"; throws InputError
+std::string solverKindName(SolverKind k);
+
+// The method a request resolves to, and why (the report's solver_details.reason).
+// Auto: AMG from kAmgUnknowns unknowns on (measured crossover, docs/measurements.md), or
+// when the Cholesky factor's estimated size exceeds half the memory available now;
+// CHOLMOD otherwise, or when slitmap was built without hypre. Asking for amg without hypre
+// throws InputError.
+struct SolverChoice {
+  SolverKind kind = SolverKind::Cholmod;  // Cholmod or Amg
+  bool automatic = true;                  // false when the user asked for this method
+  std::string reason;
+};
+constexpr long kAmgUnknowns = 300000;
+constexpr int kAmgMaxIterations = 200;         // per PCG run
+constexpr double kAmgAcceptResidual = 1e-10;   // after refinement, or the AMG result is not used
+// PCG's tolerance and the refinement target: 1e-11 took 43 iterations on the 1M sheet, where
+// 1e-12 took 48 and 1e-10 needed a refinement step (88); the fingerprint agreed with CHOLMOD's
+// to 5e-10.
+constexpr double kAmgTargetResidual = 1e-11;
+SolverChoice chooseSolver(SolverKind requested, long unknowns);
+
 class SpdSolver {
  public:
-  explicit SpdSolver(Ordering ordering = Ordering::Amd);
+  explicit SpdSolver(Ordering ordering = Ordering::Amd, SolverChoice method = {});
   ~SpdSolver();
   SpdSolver(const SpdSolver&) = delete;
   SpdSolver& operator=(const SpdSolver&) = delete;
@@ -31,11 +61,14 @@ class SpdSolver {
   // values pay the numeric factorization alone. Throws InternalError if A is not positive
   // definite (the previous factor is then unusable).
   void refactorize(const Eigen::SparseMatrix<double>& A);
-  // Solves A x = b; residual receives the final relative residual.
-  Eigen::VectorXd solve(const Eigen::VectorXd& b, double* residual = nullptr) const;
+  // Solves A x = b; residual receives the final relative residual. May switch an
+  // automatic AMG choice to CHOLMOD (see above); choice() then says so.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, double* residual = nullptr);
 
-  std::string name() const;          // "cholmod-supernodal" or "eigen-simplicial-ldlt"
-  std::string ordering() const;      // what ran
+  std::string name() const;          // "cholmod-supernodal", "eigen-simplicial-ldlt" or "hypre-boomeramg-pcg"
+  std::string ordering() const;      // what ran ("none" for AMG)
+  const SolverChoice& choice() const { return choice_; }
+  long iterations() const { return iterations_; }  // AMG: PCG iterations over all solves
   double analyzeSeconds() const { return analyze_s_; }
   double factorSeconds() const { return factor_s_; }
   long factorNonzeros() const { return factor_nnz_; }
@@ -44,6 +77,10 @@ class SpdSolver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Ordering ordering_;
+  SolverChoice choice_;
+  long iterations_ = 0;
+  void directFactorize(const Eigen::SparseMatrix<double>& A);
+  Eigen::VectorXd inverse(const Eigen::VectorXd& r);
   const Eigen::SparseMatrix<double>* A_ = nullptr;
   double analyze_s_ = 0, factor_s_ = 0;
   long factor_nnz_ = 0;

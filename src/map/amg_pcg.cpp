@@ -1,0 +1,208 @@
+// hypre BoomerAMG + PCG behind AmgPcg (see amg_pcg.h for what and why).
+//
+// Settings, measured on the benchmark sheets' cotan Laplacians (0.5M and 2M unknowns, this
+// VM, issue 11): HMIS coarsening (10) with extended+i interpolation (6) truncated to 4
+// entries, strong threshold 0.25 (the 2-D value), aggressive coarsening on the first level,
+// one hybrid symmetric Gauss-Seidel sweep (6) down and up. At 2M unknowns: setup 3.5 s and
+// 2 x 25 iterations (3.6 s a solve) to 1e-12; without aggressive coarsening the setup took
+// 6.0 s for 2 x 14 iterations of the same total; PMIS, Chebyshev smoothing and 2-entry
+// truncation were no better.
+#include "slitmap/map/amg_pcg.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "slitmap/util/error.h"
+
+#ifdef SLITMAP_HAVE_HYPRE
+#include <HYPRE.h>
+#include <HYPRE_krylov.h>
+#include <HYPRE_parcsr_ls.h>
+#include <HYPRE_utilities.h>
+#include <mpi.h>
+#endif
+
+namespace slitmap {
+
+#ifdef SLITMAP_HAVE_HYPRE
+
+namespace {
+
+// MPI as a singleton, once per process; finalized at exit unless the host program
+// (an MPI application embedding slitmap) initialized it itself.
+void ensureMpi() {
+  static const bool ready = [] {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    if (!initialized) {
+      // One rank talks only to itself: the "self" transport and the ob1 messaging layer
+      // start in 0.12 s where Open MPI's default probing takes 0.33 s (measured here).
+      setenv("OMPI_MCA_pml", "ob1", 0);
+      setenv("OMPI_MCA_btl", "self", 0);
+      int provided = 0;
+      if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+        throw InternalError("the AMG solver could not start MPI (hypre needs it, even on one process)");
+      std::atexit([] {
+        int finalized = 0;
+        MPI_Finalized(&finalized);
+        if (!finalized) MPI_Finalize();
+      });
+    }
+    HYPRE_Init();
+    return true;
+  }();
+  (void)ready;
+}
+
+void check(HYPRE_Int err, const char* what) {
+  if (err != 0 && !HYPRE_CheckError(err, HYPRE_ERROR_CONV)) {
+    char msg[256] = {0};
+    HYPRE_DescribeError(err, msg);
+    HYPRE_ClearAllErrors();
+    throw InternalError(std::string("hypre ") + what + " failed: " + msg);
+  }
+  HYPRE_ClearAllErrors();
+}
+
+double seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+}  // namespace
+
+struct AmgPcg::Impl {
+  HYPRE_IJMatrix ij = nullptr;
+  HYPRE_ParCSRMatrix A = nullptr;
+  HYPRE_Solver amg = nullptr, pcg = nullptr;
+  HYPRE_Int n = 0;
+  void release() {
+    if (pcg) HYPRE_ParCSRPCGDestroy(pcg);
+    if (amg) HYPRE_BoomerAMGDestroy(amg);
+    if (ij) HYPRE_IJMatrixDestroy(ij);
+    pcg = amg = nullptr;
+    ij = nullptr;
+    A = nullptr;
+  }
+  ~Impl() { release(); }
+};
+
+bool AmgPcg::available() { return true; }
+
+AmgPcg::AmgPcg() : impl_(new Impl) {}
+AmgPcg::~AmgPcg() = default;
+
+namespace {
+// An IJ vector of length n holding x (or zeros).
+HYPRE_IJVector makeVector(HYPRE_Int n, const double* x, const std::vector<HYPRE_BigInt>& rows) {
+  HYPRE_IJVector v = nullptr;
+  check(HYPRE_IJVectorCreate(MPI_COMM_SELF, 0, n - 1, &v), "vector create");
+  HYPRE_IJVectorSetObjectType(v, HYPRE_PARCSR);
+  HYPRE_IJVectorInitialize(v);
+  if (x) {
+    HYPRE_IJVectorSetValues(v, n, rows.data(), x);
+  } else {
+    const std::vector<double> zero(size_t(n), 0.0);
+    HYPRE_IJVectorSetValues(v, n, rows.data(), zero.data());
+  }
+  check(HYPRE_IJVectorAssemble(v), "vector assembly");
+  return v;
+}
+}  // namespace
+
+void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
+  static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int), "hypre built with 64-bit indices");
+  ensureMpi();
+  const auto t0 = std::chrono::steady_clock::now();
+  impl_->release();
+  const HYPRE_Int n = HYPRE_Int(A_lower.rows());
+  impl_->n = n;
+  {
+    // Full symmetric rows, handed over in one call and dropped before the AMG setup.
+    Eigen::SparseMatrix<double, Eigen::RowMajor, int> F = A_lower.selfadjointView<Eigen::Lower>();
+    F.makeCompressed();
+    std::vector<HYPRE_Int> count(static_cast<size_t>(n)), zero(static_cast<size_t>(n), 0);
+    std::vector<HYPRE_BigInt> rows(static_cast<size_t>(n));
+    for (HYPRE_Int i = 0; i < n; ++i) {
+      rows[size_t(i)] = i;
+      count[size_t(i)] = F.outerIndexPtr()[i + 1] - F.outerIndexPtr()[i];
+    }
+    check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, n - 1, 0, n - 1, &impl_->ij), "matrix create");
+    HYPRE_IJMatrixSetObjectType(impl_->ij, HYPRE_PARCSR);
+    HYPRE_IJMatrixSetDiagOffdSizes(impl_->ij, count.data(), zero.data());
+    HYPRE_IJMatrixInitialize(impl_->ij);
+    check(HYPRE_IJMatrixSetValues(impl_->ij, n, count.data(), rows.data(), F.innerIndexPtr(), F.valuePtr()),
+          "matrix values");
+    check(HYPRE_IJMatrixAssemble(impl_->ij), "matrix assembly");
+    HYPRE_IJMatrixGetObject(impl_->ij, reinterpret_cast<void**>(&impl_->A));
+  }
+  HYPRE_BoomerAMGCreate(&impl_->amg);
+  HYPRE_BoomerAMGSetPrintLevel(impl_->amg, 0);
+  HYPRE_BoomerAMGSetCoarsenType(impl_->amg, 10);  // HMIS
+  HYPRE_BoomerAMGSetInterpType(impl_->amg, 6);    // extended+i
+  HYPRE_BoomerAMGSetPMaxElmts(impl_->amg, 4);
+  HYPRE_BoomerAMGSetStrongThreshold(impl_->amg, 0.25);
+  HYPRE_BoomerAMGSetAggNumLevels(impl_->amg, 1);  // aggressive coarsening on the finest level
+  HYPRE_BoomerAMGSetRelaxType(impl_->amg, 6);     // hybrid symmetric Gauss-Seidel
+  HYPRE_BoomerAMGSetNumSweeps(impl_->amg, 1);
+  HYPRE_BoomerAMGSetMaxIter(impl_->amg, 1);  // one V-cycle per preconditioner application
+  HYPRE_BoomerAMGSetTol(impl_->amg, 0.0);
+  HYPRE_ParCSRPCGCreate(MPI_COMM_SELF, &impl_->pcg);
+  HYPRE_PCGSetTwoNorm(impl_->pcg, 1);
+  HYPRE_PCGSetPrintLevel(impl_->pcg, 0);
+  HYPRE_PCGSetPrecond(impl_->pcg, reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSolve),
+                      reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSetup), impl_->amg);
+  std::vector<HYPRE_BigInt> rows(static_cast<size_t>(n));
+  for (HYPRE_Int i = 0; i < n; ++i) rows[size_t(i)] = i;
+  HYPRE_IJVector b = makeVector(n, nullptr, rows), x = makeVector(n, nullptr, rows);
+  HYPRE_ParVector pb = nullptr, px = nullptr;
+  HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&pb));
+  HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&px));
+  const HYPRE_Int err = HYPRE_ParCSRPCGSetup(impl_->pcg, impl_->A, pb, px);
+  HYPRE_IJVectorDestroy(b);
+  HYPRE_IJVectorDestroy(x);
+  check(err, "BoomerAMG setup");
+  setup_s_ = seconds(t0);
+}
+
+Eigen::VectorXd AmgPcg::solve(const Eigen::VectorXd& b, double tolerance, int max_iterations, int* iterations) const {
+  if (!impl_->pcg) throw InternalError("AmgPcg::solve before setup");
+  const HYPRE_Int n = impl_->n;
+  if (b.size() != n) throw InternalError("AmgPcg::solve: right-hand side of the wrong size");
+  std::vector<HYPRE_BigInt> rows(static_cast<size_t>(n));
+  for (HYPRE_Int i = 0; i < n; ++i) rows[size_t(i)] = i;
+  HYPRE_IJVector hb = makeVector(n, b.data(), rows), hx = makeVector(n, nullptr, rows);
+  HYPRE_ParVector pb = nullptr, px = nullptr;
+  HYPRE_IJVectorGetObject(hb, reinterpret_cast<void**>(&pb));
+  HYPRE_IJVectorGetObject(hx, reinterpret_cast<void**>(&px));
+  HYPRE_PCGSetTol(impl_->pcg, tolerance);
+  HYPRE_PCGSetMaxIter(impl_->pcg, max_iterations);
+  const HYPRE_Int err = HYPRE_ParCSRPCGSolve(impl_->pcg, impl_->A, pb, px);
+  Eigen::VectorXd x(n);
+  HYPRE_IJVectorGetValues(hx, n, rows.data(), x.data());
+  HYPRE_IJVectorDestroy(hb);
+  HYPRE_IJVectorDestroy(hx);
+  check(err, "PCG solve");  // not converging is not an error here: the caller checks the residual
+  HYPRE_Int it = 0;
+  HYPRE_PCGGetNumIterations(impl_->pcg, &it);
+  if (iterations) *iterations = int(it);
+  return x;
+}
+
+#else  // without hypre
+
+struct AmgPcg::Impl {};
+bool AmgPcg::available() { return false; }
+AmgPcg::AmgPcg() : impl_(new Impl) {}
+AmgPcg::~AmgPcg() = default;
+void AmgPcg::setup(const Eigen::SparseMatrix<double>&) {
+  throw InternalError("slitmap was built without hypre: the AMG solver is not available (use --solver cholmod)");
+}
+Eigen::VectorXd AmgPcg::solve(const Eigen::VectorXd&, double, int, int*) const {
+  throw InternalError("slitmap was built without hypre");
+}
+
+#endif
+
+}  // namespace slitmap
