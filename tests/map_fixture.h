@@ -15,7 +15,7 @@ struct Mapped {
   SlitMap map;
 };
 
-inline Mapped mapMesh(const SourceMesh& s, int outer = 0, int inner = 1) {
+inline Mapped mapMesh(const SourceMesh& s, int outer = 0, int inner = 1, SolverKind solver = SolverKind::Auto) {
   Mapped m;
   m.mesh = cleanMesh(s).mesh;
   m.topo = prepareTopology(m.mesh, {}, "test");
@@ -23,6 +23,7 @@ inline Mapped mapMesh(const SourceMesh& s, int outer = 0, int inner = 1) {
   SlitMapOptions o;
   o.outer = outer;
   o.inner = inner;
+  o.solver = solver;
   m.map = computeSlitMap(m.mesh, m.topo.loops, o, p, "test");
   return m;
 }

@@ -1,5 +1,6 @@
 // Accuracy against closed-form moduli and conformal invariance, with convergence under
-// refinement (edge length halved twice).
+// refinement (edge length halved twice), with the direct solver (Accuracy.*) and with the
+// AMG-PCG path (AccuracyAmg.*: the same bounds).
 #include <cmath>
 
 #include "map_fixture.h"
@@ -26,12 +27,14 @@ struct Case {
   double h0;
 };
 
-void checkConvergence(const Case& c) {
+void checkConvergence(const Case& c, SolverKind solver = SolverKind::Cholmod) {
   double err[3];
   size_t verts[3];
   for (int l = 0; l < 3; ++l) {
     const double h = c.h0 / std::pow(2.0, l);
-    auto m = mapMesh(c.make(h));
+    auto m = mapMesh(c.make(h), 0, 1, solver);
+    EXPECT_EQ(m.map.solver, solver == SolverKind::Amg ? "hypre-boomeramg-pcg" : "cholmod-supernodal");
+    EXPECT_LE(std::max(m.map.residual_u, m.map.residual_v), 1e-10);
     err[l] = std::abs(m.map.log_rho - c.exact);
     verts[l] = m.mesh.n_vertices();
     EXPECT_EQ(measureMapQuality(m.mesh, parallelCoordinates(m.mesh, m.map)).flipped_triangles, 0);
@@ -62,6 +65,24 @@ TEST(Accuracy, Cylinder) {
   checkConvergence({"cylinder", [](double h) { return meshCylinder(1.0, 2.0, h); }, -2.0, 0.16});
 }
 
+// The AMG-PCG path: hypre is part of the build (tools/setup.sh), so these never skip.
+TEST(AccuracyAmg, ConcentricAnnulus) {
+  checkConvergence({"annulus",
+                    [](double h) { return meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0, 0}, 0.4)}, h); },
+                    std::log(0.4), 0.07}, SolverKind::Amg);
+}
+
+TEST(AccuracyAmg, EccentricAnnulus) {
+  checkConvergence({"eccentric",
+                    [](double h) { return meshPlanarDomain(circleCurve({0, 0}, 1.0), {circleCurve({0.3, 0}, 0.3)}, h); },
+                    eccentricLogRho(0.3, 0.3), 0.07}, SolverKind::Amg);
+}
+
+TEST(AccuracyAmg, Cylinder) {
+  // Radius 1, height 2: the conformal annulus has log rho = -H / r.
+  checkConvergence({"cylinder", [](double h) { return meshCylinder(1.0, 2.0, h); }, -2.0, 0.16}, SolverKind::Amg);
+}
+
 TEST(Accuracy, MoebiusSanity) {
   // Concentric case of the formula: c -> 0 gives log r.
   EXPECT_NEAR(eccentricLogRho(1e-7, 0.4), std::log(0.4), 1e-6);
@@ -76,7 +97,7 @@ struct Invariants {
 
 // Maps a planar circle domain or its stereographic image; loops are matched to the planar
 // holes by centroid so the invariants are compared hole by hole.
-Invariants invariants(double h, bool sphere) {
+Invariants invariants(double h, bool sphere, SolverKind solver = SolverKind::Cholmod) {
   const std::vector<Eigen::Vector2d> centers = {{0.4, 0.1}, {-0.35, 0.3}, {-0.1, -0.45}};
   SourceMesh s = makePlanarThreeHoles(h);
   if (sphere) stereographicToSphere(s);
@@ -104,6 +125,7 @@ Invariants invariants(double h, bool sphere) {
   SlitMapOptions o;
   o.outer = outer;
   o.inner = hole_loop[0];
+  o.solver = solver;
   SlitMap S = computeSlitMap(M, topo.loops, o, p, "x");
   Invariants inv;
   inv.log_rho = S.log_rho;
@@ -129,13 +151,25 @@ double maxDiff(const Invariants& a, const Invariants& b) {
 
 }  // namespace
 
-TEST(Accuracy, ConformalInvarianceUnderStereographicProjection) {
+namespace {
+void checkInvariance(SolverKind solver) {
   double diff[3];
   for (int l = 0; l < 3; ++l) {
     const double h = 0.08 / std::pow(2.0, l);
-    diff[l] = maxDiff(invariants(h, false), invariants(h, true));
+    diff[l] = maxDiff(invariants(h, false, solver), invariants(h, true, solver));
   }
   std::printf("plane vs sphere fingerprint difference: %.3e %.3e %.3e\n", diff[0], diff[1], diff[2]);
   EXPECT_LT(diff[2], 5e-3);
   EXPECT_LT(diff[2], diff[0] / 3);
+}
+}  // namespace
+
+TEST(Accuracy, ConformalInvarianceUnderStereographicProjection) { checkInvariance(SolverKind::Cholmod); }
+
+TEST(AccuracyAmg, ConformalInvarianceUnderStereographicProjection) { checkInvariance(SolverKind::Amg); }
+
+// The two paths solve the same system: on the finest planar mesh the invariants agree to
+// far below the discretization error.
+TEST(AccuracyAmg, InvariantsAgreeWithTheDirectSolver) {
+  EXPECT_LT(maxDiff(invariants(0.02, false, SolverKind::Cholmod), invariants(0.02, false, SolverKind::Amg)), 1e-8);
 }

@@ -61,6 +61,7 @@ TEST(Cli, BadInputs) {
   expectRefused("map " + p.string() + o + " --domain square", "--domain", out);
   expectRefused("map " + p.string() + o + " --cut 1,2", "--cut", out);
   expectRefused("map " + p.string() + o + " --cut 1,2,nan", "--cut", out);
+  expectRefused("map " + p.string() + o + " --solver lu", "--solver", out);
   // The input is never overwritten.
   const std::string before = readBytes(p);
   RunResult r = runCli("map " + p.string() + " -o " + p.string() + " --quiet");
@@ -96,6 +97,29 @@ TEST(Cli, MapIsDeterministicAndWritesTheReport) {
   EXPECT_EQ(j["quality"]["flipped_triangles"], 0);
   EXPECT_LE(j["quality"]["straightness"].get<double>(), 1e-9);
   EXPECT_LE(j["quality"]["solve_residual"].get<double>(), 1e-10);
+  // The small mesh is solved directly, and the report says why.
+  EXPECT_EQ(j["solver"], "cholmod-supernodal");
+  EXPECT_NE(j["solver_details"]["reason"].get<std::string>().find("unknowns <"), std::string::npos);
+}
+
+// --solver amg: the same map through AMG-PCG, deterministic, and within 1e-8 of CHOLMOD's.
+TEST(Cli, MapWithTheAmgSolverIsDeterministicAndAgrees) {
+  auto dir = tempDir("cli_amg");
+  const fs::path p = planar(dir);
+  const std::string a = (dir / "a.obj").string(), b = (dir / "b.obj").string();
+  ASSERT_EQ(runCli("map " + p.string() + " -o " + a + " --solver amg --quiet --json " + (dir / "a.json").string()).exit_code, 0);
+  ASSERT_EQ(runCli("map " + p.string() + " -o " + b + " --solver amg --quiet").exit_code, 0);
+  ASSERT_EQ(runCli("map " + p.string() + " -o " + (dir / "c.obj").string() + " --solver cholmod --quiet --json " +
+                   (dir / "c.json").string()).exit_code, 0);
+  EXPECT_EQ(readBytes(a), readBytes(b));
+  auto ja = nlohmann::json::parse(readBytes(dir / "a.json")), jc = nlohmann::json::parse(readBytes(dir / "c.json"));
+  EXPECT_EQ(ja["solver"], "hypre-boomeramg-pcg");
+  EXPECT_EQ(ja["solver_details"]["reason"], "asked for (--solver amg)");
+  EXPECT_GT(ja["solver_details"]["iterations"].get<long>(), 0);
+  EXPECT_EQ(jc["solver"], "cholmod-supernodal");
+  ASSERT_EQ(ja["fingerprint"].size(), jc["fingerprint"].size());
+  for (size_t i = 0; i < ja["fingerprint"].size(); ++i)
+    EXPECT_NEAR(ja["fingerprint"][i].get<double>(), jc["fingerprint"][i].get<double>(), 1e-8) << i;
 }
 
 TEST(Cli, ParallelUvIsTheUnitRectangleWithOuterAtTheBottom) {

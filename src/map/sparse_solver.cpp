@@ -80,29 +80,44 @@ SolverChoice chooseSolver(SolverKind requested, long unknowns) {
   SolverChoice c;
   char buf[256];
   if (requested == SolverKind::Cholmod) {
-    c = {SolverKind::Cholmod, false, "asked for (--solver cholmod)"};
+    c.kind = SolverKind::Cholmod;
+    c.automatic = false;
+    c.reason = "asked for (--solver cholmod)";
     return c;
   }
   if (requested == SolverKind::Amg) {
     if (!AmgPcg::available())
       throw InputError("--solver amg: this slitmap was built without hypre (install libhypre-dev and rebuild)");
-    c = {SolverKind::Amg, false, "asked for (--solver amg)"};
+    c.kind = SolverKind::Amg;
+    c.automatic = false;
+    c.reason = "asked for (--solver amg)";
     return c;
   }
-  if (!AmgPcg::available()) return {SolverKind::Cholmod, true, "built without hypre: the direct solver is the only one"};
+  c.automatic = true;
+  if (!AmgPcg::available()) {
+    c.kind = SolverKind::Cholmod;
+    c.reason = "built without hypre: the direct solver is the only one";
+    return c;
+  }
   if (unknowns >= kAmgUnknowns) {
     std::snprintf(buf, sizeof buf, "%ld unknowns >= %ld, where AMG-PCG is faster than the factorization", unknowns,
                   kAmgUnknowns);
-    return {SolverKind::Amg, true, buf};
+    c.kind = SolverKind::Amg;
+    c.reason = buf;
+    return c;
   }
   const double need = choleskyBytesEstimate(unknowns), have = availableMemoryBytes();
   if (have > 0 && need > 0.5 * have) {
     std::snprintf(buf, sizeof buf, "the Cholesky factor (~%.0f MB) would take over half the available memory (%.0f MB)",
                   need / 1048576.0, have / 1048576.0);
-    return {SolverKind::Amg, true, buf};
+    c.kind = SolverKind::Amg;
+    c.reason = buf;
+    return c;
   }
   std::snprintf(buf, sizeof buf, "%ld unknowns < %ld, where the factorization is faster", unknowns, kAmgUnknowns);
-  return {SolverKind::Cholmod, true, buf};
+  c.kind = SolverKind::Cholmod;
+  c.reason = buf;
+  return c;
 }
 
 struct SpdSolver::Impl {
@@ -219,7 +234,7 @@ void SpdSolver::refactorize(const Eigen::SparseMatrix<double>& A) {
 Eigen::VectorXd SpdSolver::inverse(const Eigen::VectorXd& r) {
   if (choice_.kind == SolverKind::Amg) {
     int it = 0;
-    Eigen::VectorXd x = impl_->amg.solve(r, kAmgTargetResidual, kAmgMaxIterations, &it);
+    Eigen::VectorXd x = impl_->amg.solve(r, kAmgTargetResidual, choice_.max_iterations, &it);
     iterations_ += it;
     return x;
   }

@@ -36,9 +36,9 @@ struct SolverChoice {
   SolverKind kind = SolverKind::Cholmod;  // Cholmod or Amg
   bool automatic = true;                  // false when the user asked for this method
   std::string reason;
+  int max_iterations = 200;               // AMG: per PCG run
 };
 constexpr long kAmgUnknowns = 300000;
-constexpr int kAmgMaxIterations = 200;         // per PCG run
 constexpr double kAmgAcceptResidual = 1e-10;   // after refinement, or the AMG result is not used
 // PCG's tolerance and the refinement target: 1e-11 took 43 iterations on the 1M sheet, where
 // 1e-12 took 48 and 1e-10 needed a refinement step (88); the fingerprint agreed with CHOLMOD's
