@@ -43,11 +43,36 @@ using OMFH = OpenMesh::FaceHandle;
 using OMHH = OpenMesh::HalfedgeHandle;
 
 // Collects what an OpenMesh reader reports, without building connectivity.
+// Polygons in one array of corners with offsets. A vector per polygon cost a heap
+// allocation per face and about 1 GB at 20M faces (issue 11).
+struct PolygonStore {
+  std::vector<int> corners;
+  std::vector<size_t> start{0};
+  std::vector<Eigen::Vector2f> uv;  // per corner; empty until some polygon has texcoords
+  std::vector<char> has_uv;         // per polygon: uv holds its corners' texcoords
+  size_t size() const { return start.size() - 1; }
+  bool empty() const { return size() == 0; }
+  size_t count(size_t f) const { return start[f + 1] - start[f]; }
+  const int* vertices(size_t f) const { return corners.data() + start[f]; }
+  void add(const int* v, size_t n) {
+    corners.insert(corners.end(), v, v + n);
+    start.push_back(corners.size());
+    has_uv.push_back(0);
+    if (!uv.empty()) uv.resize(corners.size());
+  }
+  // Texcoords of polygon f, used only when there is one per corner.
+  void setUv(size_t f, const Eigen::Vector2f* t, size_t n) {
+    has_uv[f] = n == count(f) ? 1 : 0;
+    if (!has_uv[f]) return;
+    if (uv.empty()) uv.resize(corners.size());
+    std::copy(t, t + n, uv.begin() + long(start[f]));
+  }
+};
+
 class SoupImporter : public BaseImporter {
  public:
   std::vector<Eigen::Vector3d> points;
-  std::vector<std::vector<int>> polygons;
-  std::vector<std::vector<Eigen::Vector2f>> polygon_uv;  // per polygon, per corner (or empty)
+  PolygonStore polygons;
   std::vector<int> polygon_texindex;
   std::vector<Eigen::Vector4f> colors;
   std::vector<char> has_color;
@@ -65,17 +90,15 @@ class SoupImporter : public BaseImporter {
   OMVH add_vertex() override { return add_vertex(OpenMesh::Vec3d(0, 0, 0)); }
   OMHH add_edge(OMVH, OMVH) override { return OMHH(); }
   OMFH add_face(const VHandles& idx) override {
-    std::vector<int> poly;
-    poly.reserve(idx.size());
+    poly_.clear();
     for (const auto& vh : idx) {
       if (!vh.is_valid() || vh.idx() >= int(points.size())) {
         if (bad_index < 0) { bad_index = vh.idx(); bad_polygon = long(polygons.size()); }
         return OMFH();
       }
-      poly.push_back(vh.idx());
+      poly_.push_back(vh.idx());
     }
-    polygons.push_back(std::move(poly));
-    polygon_uv.emplace_back();
+    polygons.add(poly_.data(), poly_.size());
     polygon_texindex.push_back(-1);
     return OMFH(int(polygons.size()) - 1);
   }
@@ -83,9 +106,9 @@ class SoupImporter : public BaseImporter {
   void add_face_texcoords(OMFH fh, OMVH, const std::vector<OpenMesh::Vec2f>& uv) override {
     // The OBJ reader also reports (empty) 3D texcoords after the 2D ones: ignore empty lists.
     if (uv.empty() || !fh.is_valid() || fh.idx() >= int(polygons.size())) return;
-    auto& dst = polygon_uv[fh.idx()];
-    dst.clear();
-    for (const auto& t : uv) dst.emplace_back(t[0], t[1]);
+    std::vector<Eigen::Vector2f> t;
+    for (const auto& c : uv) t.emplace_back(c[0], c[1]);
+    polygons.setUv(size_t(fh.idx()), t.data(), t.size());
   }
   void add_face_texcoords(OMFH fh, OMVH vh, const std::vector<OpenMesh::Vec3f>& uv) override {
     std::vector<OpenMesh::Vec2f> uv2;
@@ -147,6 +170,7 @@ class SoupImporter : public BaseImporter {
       request_vertex_colors();
     }
   } capabilities_;
+  std::vector<int> poly_;  // add_face's scratch
   bool valid(OMVH vh) const { return vh.is_valid() && vh.idx() < int(points.size()); }
   void setColor(OMVH vh, const Eigen::Vector4f& c) {
     if (!valid(vh)) return;
@@ -359,9 +383,8 @@ void readObj(const std::string& path, SoupImporter& soup, bool allow_external) {
         p = te;
       }
       if (!bad) {
-        soup.polygons.push_back(poly);
-        soup.polygon_uv.emplace_back();
-        if (all_uv && !uv.empty()) soup.polygon_uv.back() = uv;
+        soup.polygons.add(poly.data(), poly.size());
+        if (all_uv && !uv.empty()) soup.polygons.setUv(soup.polygons.size() - 1, uv.data(), uv.size());
         soup.polygon_texindex.push_back(current_tex);
       }
     } else if (key == "mtllib") {
@@ -820,15 +843,19 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
   out.positions = std::move(soup.points);
   bool any_color = std::any_of(soup.has_color.begin(), soup.has_color.end(), [](char c) { return c != 0; });
   if (any_color) out.vertex_colors = std::move(soup.colors);
-  bool any_uv = std::any_of(soup.polygon_uv.begin(), soup.polygon_uv.end(), [](const auto& v) { return !v.empty(); });
-  out.polygons_read = long(soup.polygons.size());
-  for (size_t f = 0; f < soup.polygons.size(); ++f) {
-    const auto& poly = soup.polygons[f];
-    if (poly.size() < 3) continue;
-    if (poly.size() > 3) ++out.polygons_triangulated;
-    const auto& uv = soup.polygon_uv[f];
-    const bool has_uv = any_uv && uv.size() == poly.size();
-    for (size_t k = 1; k + 1 < poly.size(); ++k) {  // fan triangulation
+  const PolygonStore& P = soup.polygons;
+  const bool any_uv = !P.uv.empty();
+  out.polygons_read = long(P.size());
+  out.triangles.reserve(P.corners.size() >= 2 * P.size() ? P.corners.size() - 2 * P.size() : 0);
+  if (any_uv) out.corner_uv.reserve(out.triangles.capacity());
+  for (size_t f = 0; f < P.size(); ++f) {
+    const size_t n = P.count(f);
+    const int* poly = P.vertices(f);
+    if (n < 3) continue;
+    if (n > 3) ++out.polygons_triangulated;
+    const Eigen::Vector2f* uv = any_uv ? P.uv.data() + P.start[f] : nullptr;
+    const bool has_uv = any_uv && P.has_uv[f];
+    for (size_t k = 1; k + 1 < n; ++k) {  // fan triangulation
       out.triangles.push_back({poly[0], poly[k], poly[k + 1]});
       if (any_uv) {
         if (has_uv) out.corner_uv.push_back({uv[0], uv[k], uv[k + 1]});
@@ -836,6 +863,7 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
       }
     }
   }
+  soup.polygons = PolygonStore();
   if (!soup.textures.empty()) {
     // The first texture the faces use (OBJ: map_Kd of the first material with one).
     int id = soup.textures.begin()->first;

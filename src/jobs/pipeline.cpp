@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "slitmap/util/error.h"
 
@@ -83,9 +84,17 @@ void mapSurface(const MapRequest& req, Progress& progress, MapResult& R) {
   progress.begin("quality");
   R.tau = parallelCoordinates(M, R.map);
   R.uv = domainToUV(R.tau, R.map.log_rho, req.domain);
-  if (req.domain == Domain::Parallel) R.quality = measureMapQuality(M, R.tau);
-  else R.quality = measureMapQuality(M, circularCoordinates(M, R.map));
-  R.cauchy_riemann = cauchyRiemannResidual(M, R.tau);
+  // The two measures read the same const data: the Cauchy-Riemann residual runs on the
+  // second core (a third of this stage's 13.7 s at 20M triangles was either one).
+  std::thread cr([&] { R.cauchy_riemann = cauchyRiemannResidual(M, R.tau); });
+  try {
+    if (req.domain == Domain::Parallel) R.quality = measureMapQuality(M, R.tau);
+    else R.quality = measureMapQuality(M, circularCoordinates(M, R.map));
+  } catch (...) {
+    cr.join();
+    throw;
+  }
+  cr.join();
   double worst = 0;
   const auto& loops = R.surface.topology.loops;
   for (size_t k = 0; k < loops.size(); ++k)

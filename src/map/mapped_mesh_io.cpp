@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "slitmap/util/atomic_file.h"
 #include "slitmap/util/error.h"
@@ -14,13 +15,37 @@ namespace slitmap {
 
 namespace {
 
-// Shortest representation that reads back to the same double (std::to_chars): exact,
-// deterministic, and several times faster than printf("%.17g").
-void putNumber(FILE* f, double x) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
-  std::fwrite(buf, 1, size_t(r.ptr - buf), f);
-}
+// Text written through a 1 MiB buffer with std::to_chars (the shortest representation that
+// reads back to the same double: exact and deterministic): the face lines went through
+// fprintf("%d/%d"), 19 s of the 20M-triangle map's OBJ (issue 11).
+class TextOut {
+ public:
+  explicit TextOut(FILE* f) : f_(f) {}
+  ~TextOut() { flush(); }
+  TextOut(const TextOut&) = delete;
+  TextOut& operator=(const TextOut&) = delete;
+  void put(char c) { room(1); buf_[n_++] = c; }
+  void put(const char* s) {
+    const size_t k = std::strlen(s);
+    room(k);
+    std::memcpy(buf_.data() + n_, s, k);
+    n_ += k;
+  }
+  void number(double x) { room(32); n_ = size_t(std::to_chars(buf_.data() + n_, buf_.data() + n_ + 32, x).ptr - buf_.data()); }
+  void integer(long x) { room(24); n_ = size_t(std::to_chars(buf_.data() + n_, buf_.data() + n_ + 24, x).ptr - buf_.data()); }
+  void flush() {
+    if (n_) std::fwrite(buf_.data(), 1, n_, f_);
+    n_ = 0;
+  }
+
+ private:
+  void room(size_t k) {
+    if (n_ + k > buf_.size()) flush();
+  }
+  FILE* f_;
+  std::vector<char> buf_ = std::vector<char>(size_t(1) << 20);
+  size_t n_ = 0;
+};
 
 struct FileCloser {
   void operator()(FILE* f) const { if (f) std::fclose(f); }
@@ -44,44 +69,63 @@ void writeObj(const std::string& tmp, const std::string& path, const TriMesh& M,
   std::fprintf(f.get(), "# slitmap %s\n", SLITMAP_VERSION);
   if (!comment.empty()) std::fprintf(f.get(), "# %s\n", comment.c_str());
   if (!mtllib.empty()) std::fprintf(f.get(), "mtllib %s\n", mtllib.c_str());
-  for (auto v : M.vertices()) {
-    const auto& p = M.point(v);
-    std::fputs("v ", f.get());
-    putNumber(f.get(), p[0]);
-    std::fputc(' ', f.get());
-    putNumber(f.get(), p[1]);
-    std::fputc(' ', f.get());
-    putNumber(f.get(), p[2]);
-    std::fputc('\n', f.get());
-  }
-  // One vt per distinct (vertex, uv) pair, in first-use order.
-  std::vector<int> vt_of(M.n_halfedges(), -1);
-  std::vector<std::vector<std::pair<Eigen::Vector2d, int>>> per_vertex(M.n_vertices());
-  int nvt = 0;
-  for (auto fh : M.faces())
-    for (auto h : M.fh_range(fh)) {
-      const Eigen::Vector2d& t = uv[size_t(h.idx())];
-      auto& list = per_vertex[size_t(M.to_vertex_handle(h).idx())];
-      int id = -1;
-      for (const auto& e : list)
-        if (e.first == t) { id = e.second; break; }
-      if (id < 0) {
-        id = nvt++;
-        list.emplace_back(t, id);
-        std::fputs("vt ", f.get());
-        putNumber(f.get(), t.x());
-        std::fputc(' ', f.get());
-        putNumber(f.get(), t.y());
-        std::fputc('\n', f.get());
-      }
-      vt_of[size_t(h.idx())] = id;
+  {
+    TextOut out(f.get());
+    for (auto v : M.vertices()) {
+      const auto& p = M.point(v);
+      out.put("v ");
+      out.number(p[0]);
+      out.put(' ');
+      out.number(p[1]);
+      out.put(' ');
+      out.number(p[2]);
+      out.put('\n');
     }
-  if (!material.empty()) std::fprintf(f.get(), "usemtl %s\n", material.c_str());
-  for (auto fh : M.faces()) {
-    std::fputc('f', f.get());
-    for (auto h : M.fh_range(fh))
-      std::fprintf(f.get(), " %d/%d", M.to_vertex_handle(h).idx() + 1, vt_of[size_t(h.idx())] + 1);
-    std::fputc('\n', f.get());
+    // One vt per distinct (vertex, uv) pair, in first-use order. Most vertices have one: its
+    // first pair is kept per vertex, and only vertices with more (cut and slit sides) keep a
+    // list.
+    std::vector<int> vt_of(M.n_halfedges(), -1), first_id(M.n_vertices(), -1);
+    std::vector<Eigen::Vector2d> first_uv(M.n_vertices());
+    std::map<int, std::vector<std::pair<Eigen::Vector2d, int>>> more;
+    int nvt = 0;
+    for (auto fh : M.faces())
+      for (auto h : M.fh_range(fh)) {
+        const Eigen::Vector2d& t = uv[size_t(h.idx())];
+        const int v = M.to_vertex_handle(h).idx();
+        int id = -1;
+        if (first_id[size_t(v)] >= 0 && first_uv[size_t(v)] == t) {
+          id = first_id[size_t(v)];
+        } else if (first_id[size_t(v)] >= 0) {
+          for (const auto& e : more[v])
+            if (e.first == t) { id = e.second; break; }
+        }
+        if (id < 0) {
+          id = nvt++;
+          if (first_id[size_t(v)] < 0) { first_id[size_t(v)] = id; first_uv[size_t(v)] = t; }
+          else more[v].emplace_back(t, id);
+          out.put("vt ");
+          out.number(t.x());
+          out.put(' ');
+          out.number(t.y());
+          out.put('\n');
+        }
+        vt_of[size_t(h.idx())] = id;
+      }
+    if (!material.empty()) {
+      out.put("usemtl ");
+      out.put(material.c_str());
+      out.put('\n');
+    }
+    for (auto fh : M.faces()) {
+      out.put('f');
+      for (auto h : M.fh_range(fh)) {
+        out.put(' ');
+        out.integer(M.to_vertex_handle(h).idx() + 1);
+        out.put('/');
+        out.integer(vt_of[size_t(h.idx())] + 1);
+      }
+      out.put('\n');
+    }
   }
   finish(f, path);
 }

@@ -40,7 +40,9 @@ void buildFromSoup(const FaceSoup& s, TriMesh& M) {
   const bool col = !s.colors.empty();
   if (uv) M.request_halfedge_texcoords2D();
   if (col) M.request_vertex_colors();
-  M.reserve(s.points.size(), s.faces.size() * 3 / 2 + 16, s.faces.size());
+  // Edges: 3F/2 plus half the boundary edges; F/16 covers the boundary of scans (a
+  // reallocation of the edge array at 20M faces copied 1 GB and doubled it at the peak).
+  M.reserve(s.points.size(), s.faces.size() * 3 / 2 + s.faces.size() / 16 + 16, s.faces.size());
   for (size_t i = 0; i < s.points.size(); ++i) {
     auto vh = M.add_vertex(TriMesh::Point(s.points[i].x(), s.points[i].y(), s.points[i].z()));
     if (col) M.set_color(vh, TriMesh::Color(s.colors[i][0], s.colors[i][1], s.colors[i][2], s.colors[i][3]));
