@@ -9,7 +9,7 @@
 // --plot FILE.png draws time and peak memory against size with gnuplot (if installed).
 //
 // usage: slitmap_bench [--sizes 10000,100000,1000000,4000000] [--repeats 3] [--dir /tmp]
-//                      [--cholmod-max 10000000] [--plot bench.png]
+//                      [--large-repeats 1] [--cholmod-max 10000000] [--plot bench.png]
 #include <malloc.h>
 
 #include <Eigen/Sparse>
@@ -114,7 +114,7 @@ void plot(const std::string& png, const std::string& data) {
   if (!f) return;
   std::fprintf(f,
                "set terminal pngcairo size 1100,450 font ',10'\nset output '%s'\nset multiplot layout 1,2\n"
-               "set logscale xy\nset grid\nset key top left\nset xlabel 'triangles'\n"
+               "set logscale xy\nset grid\nset key top left reverse Left box opaque\nset xlabel 'triangles'\n"
                "set ylabel 'seconds'\nset title 'slitmap map: time'\n"
                "plot '%s' u 1:2 w lp t 'map, CHOLMOD', '' u 1:4 w lp t 'map, AMG-PCG', '' u 1:6 w lp dt 2 t 'floor: AMD factor+solve'\n"
                "set ylabel 'MB'\nset title 'slitmap map: peak memory'\n"
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);  // as the CLI does (src/cli/main.cpp)
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   std::vector<long> sizes = {10000, 100000, 1000000, 4000000};
-  int repeats = 3;
+  int repeats = 3, large_repeats = 1;  // above 4M triangles: one run takes minutes
   long cholmod_max = 10000000, metis_max = 4000000;
   std::string dir = "/tmp", png;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -149,10 +149,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--dir")) dir = argv[i + 1];
     else if (!std::strcmp(argv[i], "--cholmod-max")) cholmod_max = std::atol(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--plot")) png = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--large-repeats")) large_repeats = std::atoi(argv[i + 1]);
   }
   std::printf("| triangles | load | clean | topology | assemble | CHOLMOD factorize + 2 solves | **map, CHOLMOD** | peak MB "
               "| AMG setup + 2 solves (iterations) | **map, AMG** | peak MB | MB per Mtri (best) "
-              "| floor AMD (analyze+factor / solve) | floor METIS | best map / floor AMD | flipped |\n");
+              "| floor AMD (analyze+factor / solve) | floor METIS | best map / floor AMD | flipped (CHOLMOD / AMG) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct Row { double faces, chol, chol_mb, amg, amg_mb, floor; };
   std::vector<Row> rows;
@@ -161,7 +162,8 @@ int main(int argc, char** argv) {
     writeBinaryPly(ply, makeBenchmarkSheet(target));
     const bool chol = target <= cholmod_max, metis = target <= metis_max;
     std::map<std::string, std::vector<double>> runs, amg, famd, fmetis;
-    for (int r = 0; r < repeats; ++r) {
+    const int reps = target > metis_max ? large_repeats : repeats;
+    for (int r = 0; r < reps; ++r) {
       if (chol) {
         for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, false); })) runs[k].push_back(v);
         for (const auto& [k, v] : measureInChild([&] { return measure(ply, Ordering::Amd, true); })) famd[k].push_back(v);
@@ -190,10 +192,13 @@ int main(int argc, char** argv) {
     if (metis)
       std::snprintf(metisc, sizeof metisc, "%.3f (%.3f+%.3f)", median(fmetis["floor"]), median(fmetis["analyze"]),
                     median(fmetis["factor"]));
-    std::printf("| %.0f | %.3f | %.3f | %.3f | %.3f | %s | %s | %s | %.3f + %.3f (%.0f) | **%.3f** | %.0f | %.0f | %s | %s | %s | %.0f |\n",
+    char flips[48];
+    if (chol) std::snprintf(flips, sizeof flips, "%.0f / %.0f", m("flipped"), a("flipped"));
+    else std::snprintf(flips, sizeof flips, "— / %.0f", a("flipped"));
+    std::printf("| %.0f | %.3f | %.3f | %.3f | %.3f | %s | %s | %s | %.3f + %.3f (%.0f) | **%.3f** | %.0f | %.0f | %s | %s | %s | %s |\n",
                 faces, b("load"), b("clean"), b("topology"), b("assemble"), cholcol, cholt, cholmb, a("factorize"),
                 a("solve_u") + a("solve_v"), a("iterations"), atotal, a("peak_mb"), best_mb / (faces / 1e6), floorc,
-                metisc, ratio, b("flipped"));
+                metisc, ratio, flips);
     std::fflush(stdout);
     rows.push_back({faces, chol ? total : NAN, chol ? m("peak_mb") : NAN, atotal, a("peak_mb"), chol ? floor_amd : NAN});
     std::remove(ply.c_str());
@@ -204,10 +209,15 @@ int main(int argc, char** argv) {
     std::printf("  %.0f -> %.0f: %.2f / %.2f\n", rows[i - 1].faces, rows[i].faces, std::log(rows[i].chol / rows[i - 1].chol) / lr,
                 std::log(rows[i].amg / rows[i - 1].amg) / lr);
   }
-  if (rows.size() >= 2)
-    std::printf("  %.0f -> %.0f (AMG): %.2f\n", rows.front().faces, rows.back().faces,
-                std::log(rows.back().amg / rows.front().amg) / std::log(rows.back().faces / rows.front().faces));
-  std::printf("(medians of %d runs; each run in a fresh process)\n", repeats);
+  // From the first size of at least 1M triangles to the last (issue 11: <= n^1.15).
+  for (const auto& r0 : rows)
+    if (r0.faces >= 9e5 && &r0 != &rows.back()) {
+      std::printf("  %.0f -> %.0f (AMG): %.2f\n", r0.faces, rows.back().faces,
+                  std::log(rows.back().amg / r0.amg) / std::log(rows.back().faces / r0.faces));
+      break;
+    }
+  std::printf("(medians of %d runs, %d above %ld triangles; each run in a fresh process)\n", repeats, large_repeats,
+              metis_max);
   if (!png.empty()) {
     const std::string data = png + ".dat";
     if (FILE* f = std::fopen(data.c_str(), "w")) {

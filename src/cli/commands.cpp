@@ -67,7 +67,7 @@ int cmdMap(const std::vector<std::string>& argv) {
                 "                     and gamma_1 (every hole becomes a slit; no --inner)\n"
                 "  --json FILE        the JSON report (schema in docs/cli.md)\n"
                 "  --ordering O       fill-reducing ordering: amd (default), metis, auto\n"
-                "  --solver S         auto (default: AMG-PCG from 300k unknowns, else CHOLMOD),\n"
+                "  --solver S         auto (default: AMG-PCG from 700k unknowns, else CHOLMOD),\n"
                 "                     cholmod, amg (the report's solver_details.reason says why)\n%s",
                 kCommonHelp);
     return 0;

@@ -10,6 +10,7 @@
 #include "slitmap/map/amg_pcg.h"
 
 #include <chrono>
+#include <mutex>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
@@ -42,7 +43,7 @@ void ensureMpi() {
       setenv("OMPI_MCA_pml", "ob1", 0);
       setenv("OMPI_MCA_btl", "self", 0);
       int provided = 0;
-      if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+      if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
         throw InternalError("the AMG solver could not start MPI (hypre needs it, even on one process)");
       std::atexit([] {
         int finalized = 0;
@@ -66,6 +67,13 @@ void check(HYPRE_Int err, const char* what) {
   HYPRE_ClearAllErrors();
 }
 
+// hypre calls from any thread, one at a time (MPI_THREAD_SERIALIZED): the Python module
+// may map on several threads at once.
+std::mutex& hypreMutex() {
+  static std::mutex m;
+  return m;
+}
+
 double seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
@@ -85,7 +93,10 @@ struct AmgPcg::Impl {
     ij = nullptr;
     A = nullptr;
   }
-  ~Impl() { release(); }
+  ~Impl() {
+    std::lock_guard<std::mutex> lock(hypreMutex());
+    release();
+  }
 };
 
 bool AmgPcg::available() { return true; }
@@ -113,6 +124,7 @@ HYPRE_IJVector makeVector(HYPRE_Int n, const double* x, const std::vector<HYPRE_
 
 void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
   static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int), "hypre built with 64-bit indices");
+  std::lock_guard<std::mutex> lock(hypreMutex());
   ensureMpi();
   const auto t0 = std::chrono::steady_clock::now();
   impl_->release();
@@ -168,6 +180,7 @@ void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
 
 Eigen::VectorXd AmgPcg::solve(const Eigen::VectorXd& b, double tolerance, int max_iterations, int* iterations) const {
   if (!impl_->pcg) throw InternalError("AmgPcg::solve before setup");
+  std::lock_guard<std::mutex> lock(hypreMutex());
   const HYPRE_Int n = impl_->n;
   if (b.size() != n) throw InternalError("AmgPcg::solve: right-hand side of the wrong size");
   std::vector<HYPRE_BigInt> rows(static_cast<size_t>(n));

@@ -70,10 +70,10 @@ double availableMemoryBytes() {
 }
 
 // Bytes of an AMD-ordered supernodal Cholesky factor of a surface-mesh Laplacian with n
-// unknowns: nnz(L) ~ 9.5 n log2 n on the benchmark sheets and corpus scans (fitted to
-// CHOLMOD's lnz; nested dissection's bound for planar graphs is O(n log n)), 8 bytes per
-// value plus a quarter for CHOLMOD's workspace and indices.
-double choleskyBytesEstimate(long n) { return n > 1 ? 1.25 * 8.0 * 9.5 * double(n) * std::log2(double(n)) : 0; }
+// unknowns: nnz(L) ~ 3.6 n log2 n (CHOLMOD's lnz on the 1M-triangle benchmark sheet: 33.4M
+// for 495k unknowns; nested dissection's bound for planar graphs is O(n log n)), 8 bytes
+// per value plus a quarter for CHOLMOD's workspace and indices.
+double choleskyBytesEstimate(long n) { return n > 1 ? 1.25 * 8.0 * 3.6 * double(n) * std::log2(double(n)) : 0; }
 }  // namespace
 
 SolverChoice chooseSolver(SolverKind requested, long unknowns) {

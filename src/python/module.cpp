@@ -179,8 +179,9 @@ MapRequest mapRequest(const py::object& V, const py::object& F, const py::object
 }
 
 py::object mapArrays(const py::object& V, const py::object& F, const py::object& outer, const py::object& inner,
-                     const std::string& domain, double weld) {
+                     const std::string& domain, double weld, const std::string& solver) {
   MapRequest req = mapRequest(V, F, py::none(), py::none(), outer, inner, weld);
+  req.map.solver = parseSolverKind(solver);
   if (domain == "parallel") req.domain = Domain::Parallel;
   else if (domain == "circular") req.domain = Domain::Circular;
   else throw InputError("domain must be 'parallel' or 'circular', got '" + domain + "'");
@@ -417,9 +418,10 @@ PYBIND11_MODULE(slitmap, m) {
         "Reads a mesh file (OBJ, PLY, OFF, STL, glTF, GLB) as slitmap reads it: V (n, 3) float64, F (m, 3) int32,\n"
         "uv (m, 3, 2) per corner or None, vertex_colors (n, 4) float32 or None, texture (path) or None, format.");
   m.def("map", &mapArrays, py::arg("V"), py::arg("F"), py::arg("outer") = py::none(), py::arg("inner") = py::none(),
-        py::arg("domain") = "parallel", py::arg("weld") = 0.0,
+        py::arg("domain") = "parallel", py::arg("weld") = 0.0, py::arg("solver") = "auto",
         "The slit map of the triangle mesh (V, F). outer / inner: boundary loop indices of gamma_0 / gamma_1 (default\n"
-        "0 and 1, see report['boundaries']), or outer='far'. Returns V, F (the mesh mapped: cleaned, with its topology\n"
+        "0 and 1, see report['boundaries']), or outer='far'. solver: 'auto', 'cholmod' or 'amg' (as --solver; the\n"
+        "report's solver_details.reason says which ran). Returns V, F (the mesh mapped: cleaned, with its topology\n"
         "edits), uv and tau (m, 3, 2) per corner (parallel: U = v / 2 pi, V = u / log rho), log_rho, fingerprint,\n"
         "boundaries and report (the CLI's --json).");
   m.def("atlas", &atlasArrays, py::arg("V"), py::arg("F"), py::arg("uv") = py::none(), py::arg("texture") = py::none(),

@@ -52,6 +52,16 @@ def check_same_as_cli(path, tmp):
     assert r.report["boundaries"] == report["boundaries"]
 
 
+def test_amg_solver_agrees_with_cholmod():
+    # The AMG-PCG path inside a Python process (hypre starts MPI as a singleton here).
+    m = sample()
+    a = slitmap.map(m.V, m.F, solver="amg")
+    c = slitmap.map(m.V, m.F, solver="cholmod")
+    assert a.report["solver"] == "hypre-boomeramg-pcg"
+    assert c.report["solver"] == "cholmod-supernodal"
+    assert np.max(np.abs(np.array(a.fingerprint) - np.array(c.fingerprint))) <= 1e-8
+
+
 @pytest.mark.parametrize("path", SAMPLES, ids=lambda p: p.name)
 def test_map_equals_cli_on_samples(path, tmp_path):
     check_same_as_cli(path, tmp_path)
@@ -100,6 +110,7 @@ def test_bad_options_raise_input_error(tmp_path):
         (lambda: slitmap.map(m.V, m.F, domain="square"), "domain"),
         (lambda: slitmap.map(m.V, m.F, outer="near"), "outer"),
         (lambda: slitmap.map(m.V, m.F, outer=9), ""),
+        (lambda: slitmap.map(m.V, m.F, solver="lu"), "--solver"),
         (lambda: slitmap.atlas(m.V, m.F, size=8), "size"),
         (lambda: slitmap.atlas(m.V, m.F, bake=("colour",)), "unknown bake"),
         (lambda: slitmap.atlas(m.V, m.F, uv=m.uv[:10]), "expected"),

@@ -8,7 +8,8 @@
 // tens of millions of triangles (issue 11).
 //
 // hypre is an MPI library: the first setup initializes MPI as a singleton (no mpirun),
-// on MPI_COMM_SELF, and finalizes it at exit. Single rank, no OpenMP: the iterates, and
+// on MPI_COMM_SELF, and finalizes it at exit; hypre calls from several threads are
+// serialized by one lock. Single rank, no OpenMP: the iterates, and
 // so the output, do not depend on the machine's core count.
 #pragma once
 

@@ -38,7 +38,7 @@ struct SolverChoice {
   std::string reason;
   int max_iterations = 200;               // AMG: per PCG run
 };
-constexpr long kAmgUnknowns = 300000;
+constexpr long kAmgUnknowns = 700000;  // ~1.4M triangles: AMG 8% slower at 0.5M unknowns, 19% faster at 2M
 constexpr double kAmgAcceptResidual = 1e-10;   // after refinement, or the AMG result is not used
 // PCG's tolerance and the refinement target: 1e-11 took 43 iterations on the 1M sheet, where
 // 1e-12 took 48 and 1e-10 needed a refinement step (88); the fingerprint agreed with CHOLMOD's
