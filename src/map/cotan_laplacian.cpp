@@ -51,7 +51,7 @@ Eigen::SparseMatrix<double> assembleReducedLaplacian(const TriMesh& M, const std
     if (ci >= 0 && cj >= 0 && ci != cj) ++start[size_t(std::min(ci, cj)) + 1];
   }
   for (size_t c = 0; c < nn; ++c) start[c + 1] += start[c];
-  std::vector<int> row(size_t(start[nn]));
+  std::vector<int> row(static_cast<size_t>(start[nn]));
   std::vector<double> val(size_t(start[nn]), 0.0);
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (size_t c = 0; c < nn; ++c) row[size_t(fill[c]++)] = int(c);  // the diagonal first
