@@ -218,6 +218,27 @@ int main(int argc, char** argv) {
     }
   std::printf("(medians of %d runs, %d above %ld triangles; each run in a fresh process)\n", repeats, large_repeats,
               metis_max);
+  // Issue 11's bars, checked on this run's rows: map <= 1.0x the AMD floor at 1M and 4M;
+  // at 20M <= 120 s and <= 10 GB; growth from 1M to the largest size <= n^1.15.
+  std::printf("\nTargets (issue 11):\n");
+  const Row* first_large = nullptr;
+  for (const auto& r : rows) {
+    const double best = std::isnan(r.chol) ? r.amg : std::min(r.chol, r.amg);
+    if (r.faces >= 9e5 && !first_large) first_large = &r;
+    if (r.faces >= 9e5 && r.faces < 5e6 && !std::isnan(r.floor))
+      std::printf("  %.0f triangles: best map %.2fx the AMD floor (<= 1.0): %s\n", r.faces, best / r.floor,
+                  best <= r.floor ? "met" : "not met");
+    if (r.faces >= 1.9e7) {
+      const double mb = std::isnan(r.chol) || r.amg < r.chol ? r.amg_mb : r.chol_mb;
+      std::printf("  %.0f triangles: %.1f s (<= 120), %.0f MB peak (<= 10240): %s\n", r.faces, best, mb,
+                  best <= 120 && mb <= 10240 ? "met" : "not met");
+    }
+  }
+  if (first_large && first_large != &rows.back()) {
+    const double k = std::log(rows.back().amg / first_large->amg) / std::log(rows.back().faces / first_large->faces);
+    std::printf("  growth %.0f -> %.0f (AMG): n^%.2f (<= 1.15): %s\n", first_large->faces, rows.back().faces, k,
+                k <= 1.15 ? "met" : "not met");
+  }
   if (!png.empty()) {
     const std::string data = png + ".dat";
     if (FILE* f = std::fopen(data.c_str(), "w")) {
