@@ -8,7 +8,7 @@
 // CHOLMOD runs are skipped above --cholmod-max triangles (the 20M factor needs ~16 GB).
 // --plot FILE.png draws time and peak memory against size with gnuplot (if installed).
 //
-// usage: slitmap_bench [--sizes 10000,100000,1000000,4000000] [--repeats 3] [--dir /tmp]
+// usage: slitmap_bench [--sizes 10000,100000,1000000,4000000,10000000,20000000] [--repeats 3] [--dir /tmp]
 //                      [--large-repeats 1] [--cholmod-max 10000000] [--plot bench.png]
 #include <malloc.h>
 
@@ -135,7 +135,7 @@ void plot(const std::string& png, const std::string& data) {
 int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);  // as the CLI does (src/cli/main.cpp)
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  std::vector<long> sizes = {10000, 100000, 1000000, 4000000};
+  std::vector<long> sizes = {10000, 100000, 1000000, 4000000, 10000000, 20000000};
   int repeats = 3, large_repeats = 1;  // above 4M triangles: one run takes minutes
   long cholmod_max = 10000000, metis_max = 4000000;
   std::string dir = "/tmp", png;

@@ -171,10 +171,18 @@ std::string SpdSolver::ordering() const {
 void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   A_ = &A;
   if (choice_.kind == SolverKind::Amg) {
-    impl_->amg.setup(A);
-    factor_s_ = impl_->amg.setupSeconds();
-    factor_nnz_ = 0;
-    return;
+    try {
+      impl_->amg.setup(A);
+      factor_s_ = impl_->amg.setupSeconds();
+      factor_nnz_ = 0;
+      return;
+    } catch (const InternalError& e) {
+      // MPI that cannot start here, or hypre refusing the matrix: an automatic choice goes
+      // on with the direct solver and says so.
+      if (!choice_.automatic) throw;
+      choice_.kind = SolverKind::Cholmod;
+      choice_.reason += std::string("; the AMG setup failed (") + e.what() + "), so CHOLMOD was used";
+    }
   }
   directFactorize(A);
 }

@@ -6,7 +6,8 @@
 //    right-hand side; O(nnz) memory, for meshes whose Cholesky factor is slow or too big.
 // Each solve is checked by its own relative residual ||Ax - b|| / ||b|| computed here (not
 // the method's estimate) and improved by iterative refinement x += solve(b - Ax) until it
-// is at most 1e-12 (AMG: 1e-11; or stops improving); the residual is reported, never assumed. An AMG
+// is at most 1e-12 (AMG: 1e-11; or stops improving); the residual is reported, never
+// assumed. An AMG setup that fails (MPI cannot start, hypre refuses the matrix) or an AMG
 // solve that cannot reach 1e-10 falls back to CHOLMOD when the method was chosen
 // automatically, and is an error when it was asked for.
 #pragma once
