@@ -22,6 +22,7 @@
 #include <HYPRE_krylov.h>
 #include <HYPRE_parcsr_ls.h>
 #include <HYPRE_utilities.h>
+#include <_hypre_parcsr_mv.h>  // hypre_ParCSRMatrix, filled directly (fullSymmetricParCsr)
 #include <mpi.h>
 #endif
 
@@ -81,16 +82,14 @@ double seconds(std::chrono::steady_clock::time_point a) {
 }  // namespace
 
 struct AmgPcg::Impl {
-  HYPRE_IJMatrix ij = nullptr;
-  HYPRE_ParCSRMatrix A = nullptr;
+  hypre_ParCSRMatrix* A = nullptr;
   HYPRE_Solver amg = nullptr, pcg = nullptr;
   HYPRE_Int n = 0;
   void release() {
     if (pcg) HYPRE_ParCSRPCGDestroy(pcg);
     if (amg) HYPRE_BoomerAMGDestroy(amg);
-    if (ij) HYPRE_IJMatrixDestroy(ij);
+    if (A) hypre_ParCSRMatrixDestroy(A);
     pcg = amg = nullptr;
-    ij = nullptr;
     A = nullptr;
   }
   ~Impl() {
@@ -122,6 +121,55 @@ HYPRE_IJVector makeVector(HYPRE_Int n, const double* x, const std::vector<HYPRE_
 }
 }  // namespace
 
+namespace {
+// hypre's matrix, filled directly from the lower triangle: every row in full, its diagonal
+// first (BoomerAMG's smoothers read it there), on one rank (no off-processor part). Through
+// the IJ interface the matrix was copied twice (a full symmetric Eigen copy, then hypre's
+// assembly): 7.3 s of the setup at 20M triangles.
+hypre_ParCSRMatrix* fullSymmetricParCsr(const Eigen::SparseMatrix<double>& L) {
+  if (!L.isCompressed()) return fullSymmetricParCsr(Eigen::SparseMatrix<double>(L));
+  const int n = int(L.rows());
+  const int* op = L.outerIndexPtr();
+  const int* ip = L.innerIndexPtr();
+  const double* vp = L.valuePtr();
+  std::vector<int> count(static_cast<size_t>(n), 1);  // the diagonal
+  for (int c = 0; c < n; ++c)
+    for (int k = op[c]; k < op[c + 1]; ++k)
+      if (ip[k] != c) { ++count[size_t(c)]; ++count[size_t(ip[k])]; }
+  long nnz = 0;
+  for (int c : count) nnz += c;
+  if (nnz > 2147483647L) throw InternalError("the AMG solver takes at most 2^31 matrix entries");
+  HYPRE_BigInt starts[2] = {0, n};
+  hypre_ParCSRMatrix* A = hypre_ParCSRMatrixCreate(MPI_COMM_SELF, n, n, starts, starts, 0, HYPRE_Int(nnz), 0);
+  hypre_ParCSRMatrixInitialize(A);
+  hypre_CSRMatrix* D = hypre_ParCSRMatrixDiag(A);
+  HYPRE_Int* I = hypre_CSRMatrixI(D);
+  HYPRE_Int* J = hypre_CSRMatrixJ(D);
+  double* V = hypre_CSRMatrixData(D);
+  I[0] = 0;
+  for (int i = 0; i < n; ++i) I[i + 1] = I[i] + count[size_t(i)];
+  std::vector<int> next(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    J[I[i]] = i;
+    V[I[i]] = 0.0;
+    next[size_t(i)] = I[i] + 1;
+  }
+  for (int c = 0; c < n; ++c)
+    for (int k = op[c]; k < op[c + 1]; ++k) {
+      const int r = ip[k];
+      if (r == c) { V[I[c]] += vp[k]; continue; }
+      J[next[size_t(c)]] = r;
+      V[next[size_t(c)]++] = vp[k];
+      J[next[size_t(r)]] = c;
+      V[next[size_t(r)]++] = vp[k];
+    }
+  hypre_CSRMatrixSetRownnz(D);
+  hypre_ParCSRMatrixSetNumNonzeros(A);
+  hypre_MatvecCommPkgCreate(A);
+  return A;
+}
+}  // namespace
+
 void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
   static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int), "hypre built with 64-bit indices");
   std::lock_guard<std::mutex> lock(hypreMutex());
@@ -130,25 +178,7 @@ void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
   impl_->release();
   const HYPRE_Int n = HYPRE_Int(A_lower.rows());
   impl_->n = n;
-  {
-    // Full symmetric rows, handed over in one call and dropped before the AMG setup.
-    Eigen::SparseMatrix<double, Eigen::RowMajor, int> F = A_lower.selfadjointView<Eigen::Lower>();
-    F.makeCompressed();
-    std::vector<HYPRE_Int> count(static_cast<size_t>(n)), zero(static_cast<size_t>(n), 0);
-    std::vector<HYPRE_BigInt> rows(static_cast<size_t>(n));
-    for (HYPRE_Int i = 0; i < n; ++i) {
-      rows[size_t(i)] = i;
-      count[size_t(i)] = F.outerIndexPtr()[i + 1] - F.outerIndexPtr()[i];
-    }
-    check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, n - 1, 0, n - 1, &impl_->ij), "matrix create");
-    HYPRE_IJMatrixSetObjectType(impl_->ij, HYPRE_PARCSR);
-    HYPRE_IJMatrixSetDiagOffdSizes(impl_->ij, count.data(), zero.data());
-    HYPRE_IJMatrixInitialize(impl_->ij);
-    check(HYPRE_IJMatrixSetValues(impl_->ij, n, count.data(), rows.data(), F.innerIndexPtr(), F.valuePtr()),
-          "matrix values");
-    check(HYPRE_IJMatrixAssemble(impl_->ij), "matrix assembly");
-    HYPRE_IJMatrixGetObject(impl_->ij, reinterpret_cast<void**>(&impl_->A));
-  }
+  impl_->A = fullSymmetricParCsr(A_lower);
   HYPRE_BoomerAMGCreate(&impl_->amg);
   HYPRE_BoomerAMGSetPrintLevel(impl_->amg, 0);
   HYPRE_BoomerAMGSetCoarsenType(impl_->amg, 10);  // HMIS
@@ -171,7 +201,7 @@ void AmgPcg::setup(const Eigen::SparseMatrix<double>& A_lower) {
   HYPRE_ParVector pb = nullptr, px = nullptr;
   HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&pb));
   HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&px));
-  const HYPRE_Int err = HYPRE_ParCSRPCGSetup(impl_->pcg, impl_->A, pb, px);
+  const HYPRE_Int err = HYPRE_ParCSRPCGSetup(impl_->pcg, reinterpret_cast<HYPRE_ParCSRMatrix>(impl_->A), pb, px);
   HYPRE_IJVectorDestroy(b);
   HYPRE_IJVectorDestroy(x);
   check(err, "BoomerAMG setup");
@@ -191,7 +221,7 @@ Eigen::VectorXd AmgPcg::solve(const Eigen::VectorXd& b, double tolerance, int ma
   HYPRE_IJVectorGetObject(hx, reinterpret_cast<void**>(&px));
   HYPRE_PCGSetTol(impl_->pcg, tolerance);
   HYPRE_PCGSetMaxIter(impl_->pcg, max_iterations);
-  const HYPRE_Int err = HYPRE_ParCSRPCGSolve(impl_->pcg, impl_->A, pb, px);
+  const HYPRE_Int err = HYPRE_ParCSRPCGSolve(impl_->pcg, reinterpret_cast<HYPRE_ParCSRMatrix>(impl_->A), pb, px);
   Eigen::VectorXd x(n);
   HYPRE_IJVectorGetValues(hx, n, rows.data(), x.data());
   HYPRE_IJVectorDestroy(hb);
