@@ -76,7 +76,8 @@ TEST(SparseAssembly, CompressedColumnsEqualTheTripletSum) {
   R.setFromTriplets(t.begin(), t.end());
   ASSERT_EQ(A.rows(), R.rows());
   EXPECT_EQ(A.nonZeros(), R.nonZeros());
-  EXPECT_LE((Eigen::MatrixXd(A) - Eigen::MatrixXd(R)).cwiseAbs().maxCoeff(), 1e-12);
+  // Bitwise: repeats are summed in the same (edge) order.
+  EXPECT_EQ((Eigen::MatrixXd(A) - Eigen::MatrixXd(R)).cwiseAbs().maxCoeff(), 0.0);
   // Lower triangle only, rows sorted within each column, diagonal first.
   for (int c = 0; c < A.outerSize(); ++c) {
     int prev = -1;

@@ -50,6 +50,7 @@ struct PolygonStore {
   std::vector<size_t> start{0};
   std::vector<Eigen::Vector2f> uv;  // per corner; empty until some polygon has texcoords
   std::vector<char> has_uv;         // per polygon: uv holds its corners' texcoords
+  bool any_uv = false;              // some polygon came with texcoords (of any count)
   size_t size() const { return start.size() - 1; }
   bool empty() const { return size() == 0; }
   size_t count(size_t f) const { return start[f + 1] - start[f]; }
@@ -62,6 +63,7 @@ struct PolygonStore {
   }
   // Texcoords of polygon f, used only when there is one per corner.
   void setUv(size_t f, const Eigen::Vector2f* t, size_t n) {
+    any_uv |= n > 0;
     has_uv[f] = n == count(f) ? 1 : 0;
     if (!has_uv[f]) return;
     if (uv.empty()) uv.resize(corners.size());
@@ -844,7 +846,7 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
   bool any_color = std::any_of(soup.has_color.begin(), soup.has_color.end(), [](char c) { return c != 0; });
   if (any_color) out.vertex_colors = std::move(soup.colors);
   const PolygonStore& P = soup.polygons;
-  const bool any_uv = !P.uv.empty();
+  const bool any_uv = P.any_uv;  // then every triangle gets corner UVs (zeros where its polygon has none)
   out.polygons_read = long(P.size());
   out.triangles.reserve(P.corners.size() >= 2 * P.size() ? P.corners.size() - 2 * P.size() : 0);
   if (any_uv) out.corner_uv.reserve(out.triangles.capacity());
@@ -853,8 +855,8 @@ void finishSoup(const std::string& path, const std::string& ext, bool ok, SoupIm
     const int* poly = P.vertices(f);
     if (n < 3) continue;
     if (n > 3) ++out.polygons_triangulated;
-    const Eigen::Vector2f* uv = any_uv ? P.uv.data() + P.start[f] : nullptr;
     const bool has_uv = any_uv && P.has_uv[f];
+    const Eigen::Vector2f* uv = has_uv ? P.uv.data() + P.start[f] : nullptr;
     for (size_t k = 1; k + 1 < n; ++k) {  // fan triangulation
       out.triangles.push_back({poly[0], poly[k], poly[k + 1]});
       if (any_uv) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <system_error>
 #include <thread>
 
 #include "slitmap/util/error.h"
@@ -86,15 +87,20 @@ void mapSurface(const MapRequest& req, Progress& progress, MapResult& R) {
   R.uv = domainToUV(R.tau, R.map.log_rho, req.domain);
   // The two measures read the same const data: the Cauchy-Riemann residual runs on the
   // second core (a third of this stage's 13.7 s at 20M triangles was either one).
-  std::thread cr([&] { R.cauchy_riemann = cauchyRiemannResidual(M, R.tau); });
+  std::thread cr;
+  try {
+    cr = std::thread([&] { R.cauchy_riemann = cauchyRiemannResidual(M, R.tau); });
+  } catch (const std::system_error&) {
+    R.cauchy_riemann = cauchyRiemannResidual(M, R.tau);  // no thread to be had: in turn
+  }
   try {
     if (req.domain == Domain::Parallel) R.quality = measureMapQuality(M, R.tau);
     else R.quality = measureMapQuality(M, circularCoordinates(M, R.map));
   } catch (...) {
-    cr.join();
+    if (cr.joinable()) cr.join();
     throw;
   }
-  cr.join();
+  if (cr.joinable()) cr.join();
   double worst = 0;
   const auto& loops = R.surface.topology.loops;
   for (size_t k = 0; k < loops.size(); ++k)

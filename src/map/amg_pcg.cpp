@@ -4,7 +4,8 @@
 // VM, issue 11): HMIS coarsening (10) with extended+i interpolation (6) truncated to 4
 // entries, strong threshold 0.25 (the 2-D value), aggressive coarsening on the first level,
 // one hybrid symmetric Gauss-Seidel sweep (6) down and up. At 2M unknowns: setup 3.5 s and
-// 2 x 25 iterations (3.6 s a solve) to 1e-12; without aggressive coarsening the setup took
+// 2 x 25 iterations (3.6 s a solve) to 1e-12 (the code stops at 1e-11, kAmgTargetResidual:
+// 2 x ~22); without aggressive coarsening the setup took
 // 6.0 s for 2 x 14 iterations of the same total; PMIS, Chebyshev smoothing and 2-entry
 // truncation were no better.
 #include "slitmap/map/amg_pcg.h"
@@ -13,6 +14,7 @@
 #include <mutex>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "slitmap/util/error.h"
@@ -35,7 +37,8 @@ namespace {
 // MPI as a singleton, once per process; finalized at exit unless the host program
 // (an MPI application embedding slitmap) initialized it itself.
 void ensureMpi() {
-  static const bool ready = [] {
+  // Run once; a failure is remembered (MPI_Init may not be called twice).
+  static const std::string failure = []() -> std::string {
     int initialized = 0;
     MPI_Initialized(&initialized);
     if (!initialized) {
@@ -45,17 +48,23 @@ void ensureMpi() {
       setenv("OMPI_MCA_btl", "self", 0);
       int provided = 0;
       if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
-        throw InternalError("the AMG solver could not start MPI (hypre needs it, even on one process)");
+        return "the AMG solver could not start MPI (hypre needs it, even on one process)";
       std::atexit([] {
         int finalized = 0;
         MPI_Finalized(&finalized);
         if (!finalized) MPI_Finalize();
       });
+      if (provided < MPI_THREAD_SERIALIZED) return "this MPI cannot be called from more than one thread";
+    } else {
+      int provided = 0;
+      MPI_Query_thread(&provided);
+      if (provided < MPI_THREAD_SERIALIZED)
+        return "the host program's MPI was started without MPI_THREAD_SERIALIZED support";
     }
     HYPRE_Init();
-    return true;
+    return "";
   }();
-  (void)ready;
+  if (!failure.empty()) throw InternalError(failure);
 }
 
 void check(HYPRE_Int err, const char* what) {
@@ -100,6 +109,11 @@ struct AmgPcg::Impl {
 
 bool AmgPcg::available() { return true; }
 
+void AmgPcg::release() {
+  std::lock_guard<std::mutex> lock(hypreMutex());
+  impl_->release();
+}
+
 AmgPcg::AmgPcg() : impl_(new Impl) {}
 AmgPcg::~AmgPcg() = default;
 
@@ -116,7 +130,9 @@ HYPRE_IJVector makeVector(HYPRE_Int n, const double* x, const std::vector<HYPRE_
     const std::vector<double> zero(size_t(n), 0.0);
     HYPRE_IJVectorSetValues(v, n, rows.data(), zero.data());
   }
-  check(HYPRE_IJVectorAssemble(v), "vector assembly");
+  const HYPRE_Int err = HYPRE_IJVectorAssemble(v);
+  if (err) HYPRE_IJVectorDestroy(v);
+  check(err, "vector assembly");
   return v;
 }
 }  // namespace
@@ -127,7 +143,11 @@ namespace {
 // the IJ interface the matrix was copied twice (a full symmetric Eigen copy, then hypre's
 // assembly): 7.3 s of the setup at 20M triangles.
 hypre_ParCSRMatrix* fullSymmetricParCsr(const Eigen::SparseMatrix<double>& L) {
-  if (!L.isCompressed()) return fullSymmetricParCsr(Eigen::SparseMatrix<double>(L));
+  if (!L.isCompressed()) {
+    Eigen::SparseMatrix<double> C = L;
+    C.makeCompressed();
+    return fullSymmetricParCsr(C);
+  }
   const int n = int(L.rows());
   const int* op = L.outerIndexPtr();
   const int* ip = L.innerIndexPtr();
@@ -165,6 +185,7 @@ hypre_ParCSRMatrix* fullSymmetricParCsr(const Eigen::SparseMatrix<double>& L) {
     }
   hypre_CSRMatrixSetRownnz(D);
   hypre_ParCSRMatrixSetNumNonzeros(A);
+  hypre_ParCSRMatrixSetDNumNonzeros(A);
   hypre_MatvecCommPkgCreate(A);
   return A;
 }
@@ -245,6 +266,7 @@ void AmgPcg::setup(const Eigen::SparseMatrix<double>&) {
 Eigen::VectorXd AmgPcg::solve(const Eigen::VectorXd&, double, int, int*) const {
   throw InternalError("slitmap was built without hypre");
 }
+void AmgPcg::release() {}
 
 #endif
 

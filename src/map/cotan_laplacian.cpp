@@ -77,7 +77,10 @@ Eigen::SparseMatrix<double> assembleReducedLaplacian(const TriMesh& M, const std
   for (size_t c = 0; c < nn; ++c) {
     buf.clear();
     for (int k = start[c] + 1; k < start[c + 1]; ++k) buf.emplace_back(row[size_t(k)], val[size_t(k)]);
-    std::sort(buf.begin(), buf.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    // Insertion sort (a column holds a vertex's valence at most), stable: repeats are summed
+    // in edge order, as setFromTriplets summed them, so the matrix is bitwise the same.
+    for (size_t i = 1; i < buf.size(); ++i)
+      for (size_t j = i; j > 0 && buf[j - 1].first > buf[j].first; --j) std::swap(buf[j - 1], buf[j]);
     const double diag = val[size_t(start[c])];
     outer[c] = w;
     row[size_t(w)] = int(c);

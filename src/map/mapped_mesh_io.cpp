@@ -27,6 +27,11 @@ class TextOut {
   void put(char c) { room(1); buf_[n_++] = c; }
   void put(const char* s) {
     const size_t k = std::strlen(s);
+    if (k > buf_.size()) {
+      flush();
+      std::fwrite(s, 1, k, f_);
+      return;
+    }
     room(k);
     std::memcpy(buf_.data() + n_, s, k);
     n_ += k;

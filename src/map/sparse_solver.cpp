@@ -58,14 +58,15 @@ std::string solverKindName(SolverKind k) {
 }
 
 namespace {
-// MemAvailable from /proc/meminfo in bytes (0 when unknown).
+// MemTotal from /proc/meminfo in bytes (0 when unknown). The machine's memory, not what
+// is free right now: the choice, and so the output, must not depend on the machine's load.
 double availableMemoryBytes() {
   std::ifstream in("/proc/meminfo");
   std::string key;
   double kb = 0;
   std::string unit;
   while (in >> key >> kb >> unit)
-    if (key == "MemAvailable:") return kb * 1024.0;
+    if (key == "MemTotal:") return kb * 1024.0;
   return 0;
 }
 
@@ -108,7 +109,7 @@ SolverChoice chooseSolver(SolverKind requested, long unknowns) {
   }
   const double need = choleskyBytesEstimate(unknowns), have = availableMemoryBytes();
   if (have > 0 && need > 0.5 * have) {
-    std::snprintf(buf, sizeof buf, "the Cholesky factor (~%.0f MB) would take over half the available memory (%.0f MB)",
+    std::snprintf(buf, sizeof buf, "the Cholesky factor (~%.0f MB) would take over half the machine's memory (%.0f MB)",
                   need / 1048576.0, have / 1048576.0);
     c.kind = SolverKind::Amg;
     c.reason = buf;
@@ -180,6 +181,7 @@ void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
       // MPI that cannot start here, or hypre refusing the matrix: an automatic choice goes
       // on with the direct solver and says so.
       if (!choice_.automatic) throw;
+      impl_->amg.release();
       choice_.kind = SolverKind::Cholmod;
       choice_.reason += std::string("; the AMG setup failed (") + e.what() + "), so CHOLMOD was used";
     }
@@ -261,25 +263,43 @@ Eigen::VectorXd SpdSolver::solve(const Eigen::VectorXd& b, double* residual) {
     return A.selfadjointView<Eigen::Lower>() * x;
   };
   const double bn = b.norm();
-  Eigen::VectorXd x = inverse(b);
-  if (!x.allFinite()) throw InternalError("sparse solve produced NaN or infinite values");
-  double rel = bn > 0 ? (b - apply(x)).norm() / bn : 0;
-  const double target = choice_.kind == SolverKind::Amg ? kAmgTargetResidual : 1e-12;
-  for (int it = 0; it < 3 && rel > target; ++it) {
-    Eigen::VectorXd x2 = x + inverse(b - apply(x));
-    const double rel2 = (b - apply(x2)).norm() / bn;
-    if (!(rel2 < rel)) break;
-    x.swap(x2);
-    rel = rel2;
+  const long iterations_before = iterations_;
+  Eigen::VectorXd x;
+  double rel = 0;
+  std::string failure;
+  try {
+    x = inverse(b);
+    if (!x.allFinite()) throw InternalError("sparse solve produced NaN or infinite values");
+    rel = bn > 0 ? (b - apply(x)).norm() / bn : 0;
+    const double target = choice_.kind == SolverKind::Amg ? kAmgTargetResidual : 1e-12;
+    for (int it = 0; it < 3 && rel > target; ++it) {
+      Eigen::VectorXd x2 = x + inverse(b - apply(x));
+      const double rel2 = (b - apply(x2)).norm() / bn;
+      if (!(rel2 < rel)) break;
+      x.swap(x2);
+      rel = rel2;
+    }
+  } catch (const InternalError& e) {
+    if (choice_.kind != SolverKind::Amg) throw;
+    failure = e.what();
   }
-  if (choice_.kind == SolverKind::Amg && !(rel <= kAmgAcceptResidual)) {
+  if (choice_.kind == SolverKind::Amg && (!failure.empty() || !(rel <= kAmgAcceptResidual))) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "AMG-PCG reached only %.1e relative residual (%ld iterations)", rel, iterations_);
+    if (failure.empty())
+      std::snprintf(buf, sizeof buf, "AMG-PCG reached only %.1e relative residual (%ld iterations)", rel,
+                    iterations_ - iterations_before);
+    else
+      std::snprintf(buf, sizeof buf, "AMG-PCG failed: %s", failure.c_str());
     if (!choice_.automatic) throw InternalError(std::string(buf) + "; --solver cholmod solves this system directly");
-    // Automatic choice: the direct method instead, reported as such.
+    // Automatic choice: the direct method instead, reported as such. The AMG hierarchy is
+    // released first: memory may be why AMG was chosen.
     choice_.kind = SolverKind::Cholmod;
     choice_.reason += std::string("; ") + buf + ", so CHOLMOD was used";
+    iterations_ = 0;
+    impl_->amg.release();
+    const double amg_seconds = factor_s_;
     directFactorize(A);
+    factor_s_ += amg_seconds;
     return solve(b, residual);
   }
   if (residual) *residual = rel;

@@ -59,7 +59,8 @@ def test_amg_solver_agrees_with_cholmod():
     c = slitmap.map(m.V, m.F, solver="cholmod")
     assert a.report["solver"] == "hypre-boomeramg-pcg"
     assert c.report["solver"] == "cholmod-supernodal"
-    assert np.max(np.abs(np.array(a.fingerprint) - np.array(c.fingerprint))) <= 1e-8
+    d = np.abs(np.array(a.fingerprint) - np.array(c.fingerprint))
+    assert np.max(np.minimum(d, np.abs(2 * np.pi - d))) <= 1e-8  # offsets are angles
 
 
 @pytest.mark.parametrize("path", SAMPLES, ids=lambda p: p.name)

@@ -35,6 +35,9 @@ class AmgPcg {
   // the iterations run. hypre's own residual estimate is not trusted by the caller.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, double tolerance, int max_iterations, int* iterations) const;
 
+  // Frees the hierarchy and the matrix (before a fallback to the direct solver).
+  void release();
+
   double setupSeconds() const { return setup_s_; }
 
  private:
