@@ -4,9 +4,10 @@ include(GoogleTest)
 set(SLITMAP_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes")
 
 # Per-test timeout: the sanitizer build (SLITMAP_FUZZ, tools/sanitize.sh) runs 5-8x slower
-# (Atlas.CorpusTexturedScansRoundTrip: 34 s in Release, 210-300 s under ASan + UBSan).
+# (Atlas.CorpusTexturedScansRoundTrip: 34 s in Release, 210-300 s under ASan + UBSan;
+# Displacement.CorpusScans...: 437 s in one CI run, over 700 s in the next on this VM).
 if(SLITMAP_FUZZ)
-  set(SLITMAP_TEST_TIMEOUT 1200)
+  set(SLITMAP_TEST_TIMEOUT 2400)
 else()
   set(SLITMAP_TEST_TIMEOUT 300)
 endif()
