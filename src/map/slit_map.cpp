@@ -314,7 +314,6 @@ SlitMap computeSlitMap(const TriMesh& M, const std::vector<BoundaryLoop>& loops,
   S.solver_reason = solver.choice().reason;
   S.factor_nonzeros = solver.factorNonzeros();
   S.iterations = solver.iterations();
-  S.setup_seconds = solver.factorSeconds();
   progress.end();
   return S;
 }

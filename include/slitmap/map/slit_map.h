@@ -51,7 +51,6 @@ struct SlitMap {
   std::string solver_reason;       // why this method (chooseSolver, or the AMG fallback)
   long unknowns = 0, factor_nonzeros = 0;
   long iterations = 0;             // AMG: PCG iterations over both solves (0 for CHOLMOD)
-  double setup_seconds = 0;        // factorization, or AMG setup
 };
 
 // Computes u and v with one factorization and two solves. Requires mesh to be connected,
