@@ -126,7 +126,7 @@ if(SLITMAP_HAVE_CHOLMOD)
 endif()
 
 slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/loop_choice.cpp src/atlas/fold_untangle.cpp
-  src/atlas/atlas_layout.cpp src/atlas/bake.cpp)
+  src/atlas/atlas_layout.cpp src/atlas/input_faces.cpp src/atlas/asset_mesh.cpp src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 
 slitmap_stage(quad src/quad/adaptive_grid.cpp src/quad/lattice_surface.cpp src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp

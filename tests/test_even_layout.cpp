@@ -203,7 +203,7 @@ TEST(EvenLayout, ClosedSurfaceEfficiencyFromTheWrittenAtlas) {
     for (const auto& c : w.corner_uv) uv.push_back({c[0].cast<double>(), c[1].cast<double>(), c[2].cast<double>()});
     const Measured m = measure(w.positions, w.triangles, uv, r.layout.width, r.layout.height);
     EXPECT_EQ(m.flipped, 0);
-    EXPECT_NEAR(m.efficiency, r.layout.stretch.efficiency, 1e-4 * r.layout.stretch.efficiency);  // the report agrees
+    EXPECT_NEAR(m.efficiency, r.asset.layout.stretch.efficiency, 1e-4 * r.asset.layout.stretch.efficiency);  // the report agrees
     eff[k++] = m.efficiency;
     std::printf("sphere %s: %dx%d, L2 %.4f, efficiency %.4f\n", layoutKindName(kind).c_str(), r.layout.width,
                 r.layout.height, m.l2, m.efficiency);
@@ -352,6 +352,15 @@ TEST(EvenLayout, CorpusScansFromTheWrittenAtlas) {
                 m.efficiency, r.layout.even.iterations);
     EXPECT_EQ(m.flipped, 0) << c.file;
     EXPECT_GE(m.efficiency, c.min_efficiency) << c.file;
-    EXPECT_EQ(r.bake.coverage, 1.0) << c.file;  // slit gap 0: the chart is gap-free
+    // Slit gap 0: the chart is gap-free but for the pole bands of a punctured scan, whose fan
+    // wedges cover half of their band.
+    double band = 0;
+    for (const auto& b : r.asset.layout.pole_bands) band += b.texels / r.layout.height;
+    if (band == 0) {
+      EXPECT_EQ(r.bake.coverage, 1.0) << c.file;
+    } else {
+      EXPECT_LT(r.bake.coverage, 1.0) << c.file;
+      EXPECT_GE(r.bake.coverage, 1.0 - band) << c.file;
+    }
   }
 }

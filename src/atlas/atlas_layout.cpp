@@ -1,5 +1,6 @@
 #include "slitmap/atlas/atlas_layout.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -202,10 +203,50 @@ void measureTexelDensity(const TriMesh& M, AtlasLayout& L) {
   }
 }
 
+// The pole bands of the header: sized per pole, then V moved in (uv_exact, before the gap).
+void leavePoleBands(const TriMesh& M, const SlitMap& S, const std::vector<Pole>& poles, AtlasLayout& L) {
+  double area = 0;
+  for (auto f : M.faces()) {
+    auto h = M.halfedge_handle(f);
+    const auto& a = M.point(M.from_vertex_handle(h));
+    const auto& b = M.point(M.to_vertex_handle(h));
+    const auto& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
+    area += 0.5 * ((b - a) % (c - a)).norm();
+  }
+  auto fanArea = [](const Pole& pole, double* mean_height) {
+    double sum = 0, height = 0;
+    for (const auto& pf : pole.fan) {
+      const Eigen::Vector3d e = pf.ring_position[1] - pf.ring_position[0];
+      const double a = 0.5 * e.cross(pf.ring_position[0] - pole.position).norm();
+      sum += a;
+      height += e.norm() > 0 ? 2 * a / e.norm() : 0;
+    }
+    if (mean_height) *mean_height = pole.fan.empty() ? 0 : height / double(pole.fan.size());
+    return sum;
+  };
+  for (const auto& pole : poles) area += fanArea(pole, nullptr);  // the asset's area: the fans are part of it
+  double band[2] = {0, 0};
+  for (const auto& pole : poles) {
+    const int end = pole.loop == S.outer ? 0 : pole.loop == S.inner ? 1 : -1;
+    if (end < 0 || pole.fan.empty() || band[end] > 0) continue;
+    double height = 0;
+    const double fan_area = fanArea(pole, &height);
+    const double H = L.height;
+    const double s = fan_area / std::max(area, 1e-300);
+    const double B = height * std::sqrt(double(L.width) * H / std::max(area, 1e-300));
+    band[end] = std::clamp(std::cbrt(s * B * B * H / 2), 1.0, H / 16);
+    L.pole_bands.push_back({pole.loop, double(end), band[end]});
+  }
+  if (L.pole_bands.empty()) return;
+  const double b0 = band[0] / L.height, scale = 1 - (band[0] + band[1]) / L.height;
+  for (auto h : M.halfedges())
+    if (!M.is_boundary(h)) L.uv_exact[size_t(h.idx())].y() = b0 + scale * L.uv_exact[size_t(h.idx())].y();
+}
+
 }  // namespace
 
 AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops,
-                        const AtlasOptions& opt) {
+                        const AtlasOptions& opt, const std::vector<Pole>& poles, const std::vector<SplitVertex>& splits) {
   if (opt.size < 16 || opt.size > 16384)
     throw InputError("--size " + std::to_string(opt.size) + " is out of range (16 to 16384)");
   if (!(opt.slit_gap_px >= 0) || opt.slit_gap_px > 64) throw InputError("--slit-gap must be between 0 and 64 texels");
@@ -225,8 +266,14 @@ AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const std::vector<Bo
     L.even.uv.clear();
   }
   chooseImageSize(opt, aspect, L);
+  leavePoleBands(M, S, poles, L);
+  L.unsplit = unsplitLayout(M, splits, L.uv_exact);
   applySlitGap(M, S, loops, opt.slit_gap_px, L);
   return L;
+}
+
+AtlasLayout layoutAtlas(const TriMesh& M, const SlitMap& S, const TopologyResult& T, const AtlasOptions& opt) {
+  return layoutAtlas(M, S, T.loops, opt, T.poles, T.splits);
 }
 
 void applySlitGap(const TriMesh& M, const SlitMap& S, const std::vector<BoundaryLoop>& loops, double slit_gap_px,

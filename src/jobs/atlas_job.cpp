@@ -59,7 +59,7 @@ void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, Atl
       next.map.outer = sameLoop(R.map.surface, R.map.map.outer, map.surface);
       next.map.inner = sameLoop(R.map.surface, R.map.map.inner, map.surface);
       mapSurface(next, quiet, map);
-      layout = layoutAtlas(map.surface.clean.mesh, map.map, map.surface.topology.loops, req.layout);
+      layout = layoutAtlas(map.surface.clean.mesh, map.map, map.surface.topology, req.layout);
       trial.efficiency = layout.kind == LayoutKind::Even ? layout.stretch.efficiency : 0;
     } catch (const InputError&) {
       trial.efficiency = 0;  // the seam's loop order or map failed: not kept
@@ -131,7 +131,7 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
     R.texture_used = ref.path.empty() ? "embedded" : ref.path;
   }
   progress.begin("layout");
-  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
+  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.layout);
   // --outer auto: a probe can mispredict; a chosen pair whose layout falls below the first
   // pair's probe is replaced by the first pair (the default), mapped and laid out again.
   const auto& trials = R.map.loop_choice.trials;
@@ -146,14 +146,16 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
     R.map.loop_choice = choice;
     R.map.loop_choice_reverted = true;
     progress.begin("layout");
-    R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.layout);
+    R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.layout);
   }
   if (req.auto_cuts > 0 && req.layout.layout == LayoutKind::Even) addSeams(req, mreq, progress, R);
+  // The user's asset: every input face back (the punctures' fans), in the input's order.
+  R.asset = buildAssetMesh(R.map.surface.clean.mesh, R.layout, R.map.surface.topology.poles);  // with the seams kept
   progress.begin("bake");
-  const TriMesh& Mb = R.map.surface.clean.mesh;  // with the seams kept
-  MeshEvaluator eval(Mb, R.layout, texture.empty() ? nullptr : &texture);
+  const TriMesh& Mb = R.asset.mesh;
+  MeshEvaluator eval(Mb, R.asset.layout, texture.empty() ? nullptr : &texture);
   R.color_source = eval.colorSource();
-  R.bake = bakeAtlas(Mb, R.layout, eval, req.bake);
+  R.bake = bakeAtlas(Mb, R.asset.layout, eval, req.bake);
   R.vertex_normals = eval.vertexNormals();
   R.vertex_tangents = eval.vertexTangents();
   R.texture = std::move(texture);  // kept for bakes of derived surfaces
@@ -169,7 +171,7 @@ AtlasResult runAtlas(const AtlasRequest& req, Progress& progress) {
 
 void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress) {
   std::error_code ec;
-  const TriMesh& M = R.map.surface.clean.mesh;
+  const TriMesh& M = R.asset.mesh;
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
   // Images, material and mesh are written concurrently (separate files; each atomically).
   progress.begin("write");
@@ -197,7 +199,7 @@ void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress
   });
   R.files.push_back(mtl);
   const std::string obj = (fs::path(req.out_dir) / "atlas.obj").string();
-  writeMeshWithCornerUV(obj, M, R.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
+  writeMeshWithCornerUV(obj, M, R.asset.layout.uv, "slit atlas of " + req.map.input, "atlas.mtl", "slitmap_atlas");
   R.files.push_back(obj);
   for (auto& j : jobs) j.get();  // rethrows a failed write
   progress.end();
@@ -205,7 +207,7 @@ void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress
 
 nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
   nlohmann::json j = mapReport(R.map, progress);
-  const auto& L = R.layout;
+  const auto& L = R.asset.layout;  // as written
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
   j["atlas"] = {{"layout", layoutKindName(L.kind)},
                 {"width", L.width},
@@ -224,7 +226,21 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
                 {"adjacent_column_difference", R.bake.adjacent_column_difference},
                 {"color_source", R.color_source},
                 {"texture", R.texture_used},
-                {"files", R.files}};
+                {"files", R.files},
+                {"faces", R.asset.mesh.n_faces()},
+                {"vertices", R.asset.mesh.n_vertices()},
+                {"restored_pole_faces", R.asset.restored_faces},
+                {"merged_split_faces", R.asset.merged_faces},
+                {"unsplit", {{"snapped", L.unsplit.snapped},
+                             {"input_faces_flipped_by_the_snap", L.unsplit.flipped_before},
+                             {"input_faces_flipped", L.unsplit.flipped_after},
+                             {"reverted", L.unsplit.reverted}}}};
+  if (!L.pole_bands.empty()) {
+    nlohmann::json bands = nlohmann::json::array();
+    for (const auto& b : L.pole_bands) bands.push_back({{"loop", b.loop}, {"v", b.v_pole}, {"texels", b.texels}});
+    j["atlas"]["pole_bands"] = bands;
+  }
+  if (R.asset.unrestored_faces > 0) j["atlas"]["unrestored_pole_faces"] = R.asset.unrestored_faces;
   if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
   if (!R.seam_trials.empty()) {
     nlohmann::json trials = nlohmann::json::array();

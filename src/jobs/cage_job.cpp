@@ -20,7 +20,7 @@ CageJobResult runCage(const CageRequest& req, Progress& progress) {
   R.cage = buildCageChoosingGrading(M, R.map.map, loc, qo, req.gradings, req.cage);
   if (!req.displacement) return R;
   progress.begin("layout");
-  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology.loops, req.atlas);
+  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.atlas);
   progress.begin("displacement");
   const LimitSurface limit(R.cage.quads, R.cage.points);
   const DisplacementContext ctx{M, R.map.map, loc, R.layout, R.cage.quads, limit};

@@ -17,8 +17,8 @@ namespace slitmap {
 
 GltfStats writeAtlasGltf(const std::string& path, const AtlasResult& R, int normal_depth) {
   GltfInput in;
-  in.mesh = &R.map.surface.clean.mesh;
-  in.uv = &R.layout.uv;
+  in.mesh = &R.asset.mesh;
+  in.uv = &R.asset.layout.uv;
   in.normals = &R.vertex_normals;
   in.tangents = &R.vertex_tangents;
   if (auto it = R.bake.images.find("color"); it != R.bake.images.end()) in.color_png = encodePng(it->second, ImageEncoding::Png8Srgb);

@@ -135,6 +135,40 @@ void meshArrays(const TriMesh& M, py::dict& d) {
   d["F"] = F;
 }
 
+py::array_t<int> intArray(const std::vector<int>& a) {
+  py::array_t<int> out(py::ssize_t(a.size()));
+  std::copy(a.begin(), a.end(), out.mutable_data());
+  return out;
+}
+
+// Which mesh the per-corner results are for: the caller's own F ("input", the default) or the
+// mesh the job made ("own": V, F of the result).
+bool onInputMesh(const std::string& mesh) {
+  if (mesh == "input") return true;
+  if (mesh == "own") return false;
+  throw InputError("mesh must be 'input' or 'own', got '" + mesh + "'");
+}
+
+// Per-corner UVs on the caller's triangles (NaN where unmapped) and the mask of mapped faces.
+void inputCornerArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, py::dict& d) {
+  const InputFaceUV in = inputFaceUV(asset, source.triangles, position_rep);
+  py::array_t<double> a({py::ssize_t(in.uv.size()), py::ssize_t(3), py::ssize_t(2)});
+  auto r = a.mutable_unchecked<3>();
+  py::array_t<bool> mapped(py::ssize_t(in.uv.size()));
+  auto m = mapped.mutable_unchecked<1>();
+  for (size_t t = 0; t < in.uv.size(); ++t) {
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) r(py::ssize_t(t), k, c) = in.uv[t][size_t(k)][c];
+    m(py::ssize_t(t)) = in.mapped[t] != 0;
+  }
+  d["uv"] = a;
+  d["mapped"] = mapped;
+}
+
+// The asset's own mesh, its maps back to the input, and uv for the mesh asked for.
+void assetArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, bool on_input,
+                 py::dict& d);
+
 py::array_t<double> cornerArray(const TriMesh& M, const std::vector<Eigen::Vector2d>& per_halfedge) {
   py::array_t<double> a({py::ssize_t(M.n_faces()), py::ssize_t(3), py::ssize_t(2)});
   auto r = a.mutable_unchecked<3>();
@@ -153,6 +187,15 @@ py::array_t<float> imageArray(const Image& img) {
   py::array_t<float> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(img.channels)});
   std::copy(img.pixels.begin(), img.pixels.end(), a.mutable_data());
   return a;
+}
+
+void assetArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, bool on_input,
+                 py::dict& d) {
+  meshArrays(asset.mesh, d);
+  d["face_map"] = intArray(asset.face_map);
+  d["vertex_map"] = intArray(asset.vertex_map);
+  if (on_input) inputCornerArrays(asset, source, position_rep, d);
+  else d["uv"] = cornerArray(asset.mesh, asset.layout.uv);
 }
 
 // The map part of a request from keyword arguments.
@@ -179,7 +222,8 @@ MapRequest mapRequest(const py::object& V, const py::object& F, const py::object
 }
 
 py::object mapArrays(const py::object& V, const py::object& F, const py::object& outer, const py::object& inner,
-                     const std::string& domain, double weld, const std::string& solver) {
+                     const std::string& domain, double weld, const std::string& solver, const std::string& mesh) {
+  const bool on_input = onInputMesh(mesh);
   MapRequest req = mapRequest(V, F, py::none(), py::none(), outer, inner, weld);
   req.map.solver = parseSolverKind(solver);
   if (domain == "parallel") req.domain = Domain::Parallel;
@@ -193,9 +237,26 @@ py::object mapArrays(const py::object& V, const py::object& F, const py::object&
   }
   const nlohmann::json report = mapReport(r, progress);
   py::dict d;
-  meshArrays(r.surface.clean.mesh, d);
-  d["uv"] = cornerArray(r.surface.clean.mesh, r.uv);
-  d["tau"] = cornerArray(r.surface.clean.mesh, r.tau);
+  if (on_input) {
+    // The domain coordinates on the caller's faces: the map's asset (fans flat on their loop).
+    const TriMesh& M = r.surface.clean.mesh;
+    AtlasLayout L;
+    L.uv = r.uv;
+    L.uv_exact = r.uv;
+    L.width = L.height = 1;
+    const AssetMesh asset = buildAssetMesh(M, L, r.surface.topology.poles);
+    assetArrays(asset, *req.source, r.surface.clean.position_rep, true, d);
+    L.uv = r.tau;
+    L.uv_exact = r.tau;
+    const AssetMesh tau = buildAssetMesh(M, L, r.surface.topology.poles);
+    py::dict t;
+    inputCornerArrays(tau, *req.source, r.surface.clean.position_rep, t);
+    d["tau"] = t["uv"];
+  } else {
+    meshArrays(r.surface.clean.mesh, d);
+    d["uv"] = cornerArray(r.surface.clean.mesh, r.uv);
+    d["tau"] = cornerArray(r.surface.clean.mesh, r.tau);
+  }
   d["log_rho"] = r.map.log_rho;
   d["fingerprint"] = json(report["fingerprint"]);
   d["boundaries"] = json(report["boundaries"]);
@@ -205,7 +266,9 @@ py::object mapArrays(const py::object& V, const py::object& F, const py::object&
 
 py::object atlasArrays(const py::object& V, const py::object& F, const py::object& uv, const py::object& texture,
                        const py::object& colors, int size, const std::string& layout, const std::vector<std::string>& bake,
-                       int samples, double slit_gap, const py::object& outer, const py::object& inner, int threads) {
+                       int samples, double slit_gap, const py::object& outer, const py::object& inner, int threads,
+                       const std::string& mesh) {
+  const bool on_input = onInputMesh(mesh);
   AtlasRequest req;
   req.map = mapRequest(V, F, uv, colors, outer, inner, 0.0);
   req.layout.size = size;
@@ -226,8 +289,7 @@ py::object atlasArrays(const py::object& V, const py::object& F, const py::objec
     r = computeAtlas(req, progress);
   }
   py::dict d;
-  meshArrays(r.map.surface.clean.mesh, d);
-  d["uv"] = cornerArray(r.map.surface.clean.mesh, r.layout.uv);
+  assetArrays(r.asset, *req.map.source, r.map.surface.clean.position_rep, on_input, d);
   py::dict images;
   for (const auto& [name, img] : r.bake.images) images[py::str(name)] = imageArray(img);
   d["images"] = images;
@@ -418,19 +480,23 @@ PYBIND11_MODULE(slitmap, m) {
         "Reads a mesh file (OBJ, PLY, OFF, STL, glTF, GLB) as slitmap reads it: V (n, 3) float64, F (m, 3) int32,\n"
         "uv (m, 3, 2) per corner or None, vertex_colors (n, 4) float32 or None, texture (path) or None, format.");
   m.def("map", &mapArrays, py::arg("V"), py::arg("F"), py::arg("outer") = py::none(), py::arg("inner") = py::none(),
-        py::arg("domain") = "parallel", py::arg("weld") = 0.0, py::arg("solver") = "auto",
+        py::arg("domain") = "parallel", py::arg("weld") = 0.0, py::arg("solver") = "auto", py::arg("mesh") = "input",
         "The slit map of the triangle mesh (V, F). outer / inner: boundary loop indices of gamma_0 / gamma_1 (default\n"
         "0 and 1, see report['boundaries']), or outer='far'. solver: 'auto', 'cholmod' or 'amg' (as --solver; the\n"
-        "report's solver_details.reason says which ran). Returns V, F (the mesh mapped: cleaned, with its topology\n"
-        "edits), uv and tau (m, 3, 2) per corner (parallel: U = v / 2 pi, V = u / log rho), log_rho, fingerprint,\n"
-        "boundaries and report (the CLI's --json).");
+        "report's solver_details.reason says which ran). Returns uv and tau (len(F), 3, 2) per corner of the caller's\n"
+        "F (parallel: U = v / 2 pi, V = u / log rho; NaN where mapped is False), mapped (len(F),) bool, V, F of the\n"
+        "mesh slitmap made (cleaned, every input face kept) with face_map / vertex_map (its face / vertex -> the\n"
+        "input's, -1 for a vertex slitmap added), log_rho, fingerprint, boundaries and report (the CLI's --json).\n"
+        "mesh='own': uv and tau per corner of the mesh mapped (cleaned, with its topology edits: punctured, cut).");
   m.def("atlas", &atlasArrays, py::arg("V"), py::arg("F"), py::arg("uv") = py::none(), py::arg("texture") = py::none(),
         py::arg("vertex_colors") = py::none(), py::arg("size") = 2048, py::arg("layout") = "even",
         py::arg("bake") = std::vector<std::string>{"color", "normal"}, py::arg("samples") = 4, py::arg("slit_gap") = 4.0,
-        py::arg("outer") = py::none(), py::arg("inner") = py::none(), py::arg("threads") = 2,
-        "The single-chart atlas: V, F (the mapped mesh), uv (m, 3, 2) atlas UVs per corner (origin bottom-left),\n"
-        "images {bake: (H, W, C) float32, row 0 at the top, linear; normals encoded (n + 1) / 2}, width, height,\n"
-        "report. texture: (H, W, 3|4) uint8 (sRGB) or float (linear) sampled through uv.");
+        py::arg("outer") = py::none(), py::arg("inner") = py::none(), py::arg("threads") = 2, py::arg("mesh") = "input",
+        "The single-chart atlas: uv (len(F), 3, 2) atlas UVs per corner of the caller's F (origin bottom-left; NaN\n"
+        "where mapped is False), mapped (len(F),) bool, V, F of the asset slitmap baked (every input face, in the\n"
+        "input's order) with face_map / vertex_map (-> the input's faces / vertices), images {bake: (H, W, C)\n"
+        "float32, row 0 at the top, linear; normals encoded (n + 1) / 2}, width, height, report. mesh='own': uv per\n"
+        "corner of V, F. texture: (H, W, 3|4) uint8 (sRGB) or float (linear) sampled through uv.");
   m.def("quad", &quadArrays, py::arg("V"), py::arg("F"), py::arg("quads") = 4000, py::arg("grade") = py::none(),
         py::arg("outer") = py::none(), py::arg("inner") = py::none(), py::arg("adapt") = "auto",
         "Quad remesh from the iso-lines of the map: points (n, 3), quads (q, 4) counter-clockwise, tau (n, 2), report.\n"

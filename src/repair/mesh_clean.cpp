@@ -434,11 +434,13 @@ void buildChosenComponent(const SourceMesh& src, const std::vector<int>& rep, co
         const int sv = F[size_t(f)][size_t(k)];
         new_index[size_t(c)] = int(soup.points.size());
         soup.points.push_back(P[size_t(sv)]);
+        soup.point_origin.push_back(sv);
         if (has_color) soup.colors.push_back(src.vertex_colors[size_t(sv)]);
       }
       t[size_t(k)] = new_index[size_t(c)];
     }
     soup.faces.push_back(t);
+    soup.face_origin.push_back(src_face[size_t(f)]);
     if (has_uv) {
       // Corner k of the cleaned face is the source corner with the same (welded) vertex.
       const auto& st = src.triangles[size_t(src_face[size_t(f)])];
@@ -485,6 +487,7 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
   const int chosen_root = chooseComponent(F, mate, G, opt, src.path, R, comp);
   R.unreferenced_vertices = countUnreferencedVertices(F, rep, nv_in);
   buildChosenComponent(src, rep, F, src_face, G, comp, chosen_root, R, out);
+  out.position_rep = std::move(rep);
   out.has_uv = !src.corner_uv.empty();
   out.has_color = !src.vertex_colors.empty();
 }

@@ -159,6 +159,7 @@ void cutAlongPath(TriMesh& M, const std::vector<VertexHandle>& cycle) {
     const int copy = int(soup.points.size());
     soup.points.push_back(soup.points[size_t(cycle[i].idx())]);
     if (!soup.colors.empty()) soup.colors.push_back(soup.colors[size_t(cycle[i].idx())]);
+    if (!soup.point_origin.empty()) soup.point_origin.push_back(soup.point_origin[size_t(cycle[i].idx())]);
     for (auto h : right[i]) soup.faces[size_t(M.face_handle(h).idx())][size_t(cornerIndex(M, h))] = copy;
   }
   buildFromSoup(soup, M);
@@ -167,22 +168,60 @@ void cutAlongPath(TriMesh& M, const std::vector<VertexHandle>& cycle) {
 // Edges considered by the Delaunay repair: those touching a boundary vertex.
 bool touchesBoundary(const TriMesh& M, VertexHandle a, VertexHandle b) { return M.is_boundary(a) || M.is_boundary(b); }
 
-bool puncturable(const TriMesh& M, VertexHandle v) {
+// An interior vertex with no boundary neighbour; with chord_free also no edge between two
+// of its neighbours that are not next to each other around it (then no face outside the fan
+// has all three corners on the loop the puncture leaves, which would lie flat on it in the
+// domain). The searches ask for chord-free vertices first and take any only if none is.
+bool puncturable(const TriMesh& M, VertexHandle v, bool chord_free = true) {
   if (M.is_boundary(v)) return false;
   for (auto w : M.vv_range(v))
     if (M.is_boundary(w)) return false;
-  return M.valence(v) >= 3;
+  if (M.valence(v) < 3) return false;
+  if (!chord_free) return true;
+  for (auto w : M.vv_range(v)) {
+    int shared = 0;  // neighbours of v next to w: 2 when the link has no chord at w
+    for (auto x : M.vv_range(w))
+      if (x != v && M.find_halfedge(x, v).is_valid()) ++shared;
+    if (shared != 2) return false;
+  }
+  return true;
 }
 
-Eigen::Vector3d punctureVertex(TriMesh& M, VertexHandle v) {
-  const Eigen::Vector3d p = toEigen(M.point(v));
+// Removes v's one-ring fan and records it (a Pole without its loop, which findPoles sets)
+// so the outputs can put the fan back.
+Eigen::Vector3d punctureVertex(TriMesh& M, VertexHandle v, TopologyResult& R) {
+  Pole pole;
+  pole.position = toEigen(M.point(v));
+  OriginProperties o;
+  const bool origins = findOrigins(M, o);
+  auto originOf = [&](VertexHandle w) { return origins ? M.property(o.vertex, w) : -1; };
+  pole.vertex_origin = originOf(v);
+  if (M.has_vertex_colors()) {
+    const auto& c = M.color(v);
+    pole.color = Eigen::Vector4f(c[0], c[1], c[2], c[3]);
+  }
+  const bool uv = M.has_halfedge_texcoords2D();
+  for (auto h : M.voh_range(v)) {  // h: pole -> b; the fan face is (pole, b, c)
+    if (M.is_boundary(h)) continue;
+    PoleFace pf;
+    const HalfedgeHandle hb = h, hc = M.next_halfedge_handle(h), hp = M.next_halfedge_handle(hc);
+    pf.origin = origins ? M.property(o.face, M.face_handle(h)) : -1;
+    pf.ring_position = {toEigen(M.point(M.to_vertex_handle(hb))), toEigen(M.point(M.to_vertex_handle(hc)))};
+    if (uv)
+      for (int k = 0; k < 3; ++k) {
+        const auto& t = M.texcoord2D(k == 0 ? hp : k == 1 ? hb : hc);
+        pf.source_uv[size_t(k)] = Eigen::Vector2f(t[0], t[1]);
+      }
+    pole.fan.push_back(pf);
+  }
+  R.poles.push_back(std::move(pole));
   M.delete_vertex(v, false);
   M.garbage_collection();
-  return p;
+  return R.poles.back().position;
 }
 
 // Splits every interior edge whose endpoints lie on the same boundary loop.
-long splitSameLoopEdges(TriMesh& M) {
+long splitSameLoopEdges(TriMesh& M, std::vector<SplitVertex>& record) {
   std::vector<int> loop_id(M.n_vertices(), -1);
   auto loops = boundaryLoops(M);
   for (size_t l = 0; l < loops.size(); ++l)
@@ -194,21 +233,23 @@ long splitSameLoopEdges(TriMesh& M) {
     const int a = M.from_vertex_handle(h).idx(), b = M.to_vertex_handle(h).idx();
     if (loop_id[size_t(a)] >= 0 && loop_id[size_t(a)] == loop_id[size_t(b)]) todo.emplace_back(a, b);
   }
-  return splitEdges(M, todo);
+  return splitEdges(M, todo, &record);
 }
 
 }  // namespace
 
-long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges) {
+long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges, std::vector<SplitVertex>* record) {
   // In place with OpenMesh's 2-to-4 split; corner UVs are copied from the parent faces and
   // interpolated at the new vertex, side by side (an edge on a UV seam keeps both sides).
   const bool uv = M.has_halfedge_texcoords2D(), color = M.has_vertex_colors();
+  OriginProperties o;
+  const bool origins = findOrigins(M, o);
   long total = 0;
   for (const auto& [a, b] : edges) {
     const VertexHandle va(a), vb(b);
     const HalfedgeHandle h = M.find_halfedge(va, vb);
     if (!h.is_valid()) continue;  // no longer an edge
-    struct Side { VertexHandle apex; TriMesh::TexCoord2D ta, tb, tc; bool valid = false; };
+    struct Side { VertexHandle apex; TriMesh::TexCoord2D ta, tb, tc; int origin = -1; bool valid = false; };
     Side side[2];
     int k = 0;
     for (auto hh : {h, M.opposite_halfedge_handle(h)}) {
@@ -216,6 +257,7 @@ long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges) {
       if (M.is_boundary(hh)) continue;
       sd.valid = true;
       sd.apex = M.to_vertex_handle(M.next_halfedge_handle(hh));
+      if (origins) sd.origin = M.property(o.face, M.face_handle(hh));
       if (uv)
         for (auto c : M.fh_range(M.face_handle(hh))) {
           const VertexHandle v = M.to_vertex_handle(c);
@@ -225,13 +267,17 @@ long splitEdges(TriMesh& M, std::vector<std::pair<int, int>> edges) {
     const VertexHandle vm = M.add_vertex(0.5 * (M.point(va) + M.point(vb)));
     if (color) M.set_color(vm, 0.5f * (M.color(va) + M.color(vb)));
     M.split(M.edge_handle(h), vm);
-    if (uv)
+    if (record) record->push_back({vm.idx(), a, b});
+    if (origins) M.property(o.vertex, vm) = -1;
+    if (uv || origins)
       for (auto f : M.vf_range(vm)) {
         const Side* sd = nullptr;
         for (auto v : M.fv_range(f))
           for (const Side& cand : side)
             if (cand.valid && v == cand.apex) sd = &cand;
         if (!sd) continue;
+        if (origins) M.property(o.face, f) = sd->origin;  // both halves of a face are that face
+        if (!uv) continue;
         for (auto c : M.fh_range(f)) {
           const VertexHandle v = M.to_vertex_handle(c);
           M.set_texcoord2D(c, v == vm ? TriMesh::TexCoord2D(0.5f * (sd->ta + sd->tb)) : v == va ? sd->ta : v == vb ? sd->tb : sd->tc);
@@ -387,16 +433,19 @@ void cutHandles(TriMesh& M, const std::string& file, TopologyResult& R) {
 void punctureAtUserPoints(TriMesh& M, const TopologyOptions& opt, const std::string& file, TopologyResult& R) {
   for (const auto& target : opt.punctures) {
     VertexHandle best;
-    double bd = std::numeric_limits<double>::infinity();
-    for (auto v : M.vertices()) {
-      if (!puncturable(M, v)) continue;
-      const double d = (toEigen(M.point(v)) - target).squaredNorm();
-      if (d < bd) { bd = d; best = v; }
+    for (bool strict : {true, false}) {
+      double bd = std::numeric_limits<double>::infinity();
+      for (auto v : M.vertices()) {
+        if (!puncturable(M, v, strict)) continue;
+        const double d = (toEigen(M.point(v)) - target).squaredNorm();
+        if (d < bd) { bd = d; best = v; }
+      }
+      if (best.is_valid()) break;
     }
     if (!best.is_valid()) throw InputError(fileMessage(file, "no interior vertex can be punctured near " + formatPoint(target)));
     Modification mod;
     mod.kind = "puncture";
-    mod.position = punctureVertex(M, best);
+    mod.position = punctureVertex(M, best, R);
     mod.detail = "punctured the one-ring of the vertex nearest to " + formatPoint(target) + " at " + formatPoint(mod.position);
     R.modifications.push_back(mod);
   }
@@ -413,10 +462,13 @@ void punctureFarPair(TriMesh& M, const std::string& file, TopologyResult& R) {
     std::vector<int> par;
     dijkstra(M, {from}, {}, dist, par);
     VertexHandle best;
-    double bd = -1;
-    for (auto v : M.vertices())
-      if (std::isfinite(dist[size_t(v.idx())]) && dist[size_t(v.idx())] > bd && puncturable(M, v))
-        bd = dist[size_t(v.idx())], best = v;
+    for (bool strict : {true, false}) {
+      double bd = -1;
+      for (auto v : M.vertices())
+        if (std::isfinite(dist[size_t(v.idx())]) && dist[size_t(v.idx())] > bd && puncturable(M, v, strict))
+          bd = dist[size_t(v.idx())], best = v;
+      if (best.is_valid()) break;
+    }
     return best;
   };
   const VertexHandle a = farthest(VertexHandle(0));
@@ -429,12 +481,12 @@ void punctureFarPair(TriMesh& M, const std::string& file, TopologyResult& R) {
     if (k == 1) {  // indices moved with the first puncture: the vertex at b's position
       double bd = std::numeric_limits<double>::infinity();
       for (auto w : M.vertices())
-        if (const double d = (toEigen(M.point(w)) - pb).squaredNorm(); d < bd && puncturable(M, w)) bd = d, v = w;
+        if (const double d = (toEigen(M.point(w)) - pb).squaredNorm(); d < bd && puncturable(M, w, false)) bd = d, v = w;
       if (!v.is_valid()) throw InputError(fileMessage(file, "--outer far: no second vertex to puncture"));
     }
     Modification mod;
     mod.kind = "puncture";
-    mod.position = punctureVertex(M, v);
+    mod.position = punctureVertex(M, v, R);
     mod.detail = std::string("--outer far: punctured the one-ring of a vertex at ") + (k == 0 ? "one" : "the other") +
                  " end of a longest geodesic, " + formatPoint(mod.position) + (k == 0 ? " (gamma_0)" : " (gamma_1)");
     R.modifications.push_back(mod);
@@ -499,19 +551,22 @@ void punctureUpToTwoLoops(TriMesh& M, const std::string& file, TopologyResult& R
     std::vector<int> par;
     dijkstra(M, sources, {}, dist, par);
     VertexHandle best;
-    double bd = -1;
-    for (auto v : M.vertices())
-      if (std::isfinite(dist[size_t(v.idx())]) && dist[size_t(v.idx())] > bd && puncturable(M, v)) {
-        bd = dist[size_t(v.idx())];
-        best = v;
-      }
+    for (bool strict : {true, false}) {
+      double bd = -1;
+      for (auto v : M.vertices())
+        if (std::isfinite(dist[size_t(v.idx())]) && dist[size_t(v.idx())] > bd && puncturable(M, v, strict)) {
+          bd = dist[size_t(v.idx())];
+          best = v;
+        }
+      if (best.is_valid()) break;
+    }
     if (loops.empty() && best.is_valid()) {
       // First puncture of a closed surface: the far end of the double sweep.
       Modification mod;
       mod.kind = "puncture";
       VertexHandle a = sources[0];
       if (!puncturable(M, a)) a = best;
-      mod.position = punctureVertex(M, a);
+      mod.position = punctureVertex(M, a, R);
       mod.detail = "closed surface: punctured the one-ring of a vertex at one end of a longest geodesic, " + formatPoint(mod.position);
       R.modifications.push_back(mod);
       continue;
@@ -519,7 +574,7 @@ void punctureUpToTwoLoops(TriMesh& M, const std::string& file, TopologyResult& R
     if (!best.is_valid()) throw InputError(fileMessage(file, "mesh too small to puncture (no interior vertex away from the boundary)"));
     Modification mod;
     mod.kind = "puncture";
-    mod.position = punctureVertex(M, best);
+    mod.position = punctureVertex(M, best, R);
     mod.detail = why + ", " + formatPoint(mod.position);
     R.modifications.push_back(mod);
   }
@@ -527,7 +582,7 @@ void punctureUpToTwoLoops(TriMesh& M, const std::string& file, TopologyResult& R
 
 // 3. Interior edges whose endpoints lie on one boundary loop (ears, bridges, chords) are split.
 void splitSameLoopChords(TriMesh& M, TopologyResult& R) {
-  R.edges_split = splitSameLoopEdges(M);
+  R.edges_split = splitSameLoopEdges(M, R.splits);
   if (R.edges_split > 0) {
     Modification mod;
     mod.kind = "edge_split";
@@ -562,7 +617,7 @@ void splitNonDelaunayNearBoundary(TriMesh& M, TopologyResult& R) {
       if (w < 0) bad.emplace_back(a.idx(), b.idx());
     }
     if (bad.empty()) break;
-    delaunay_splits += splitEdges(M, bad);
+    delaunay_splits += splitEdges(M, bad, &R.splits);
   }
   if (delaunay_splits > 0) {
     Modification mod;
@@ -574,22 +629,26 @@ void splitNonDelaunayNearBoundary(TriMesh& M, TopologyResult& R) {
   }
 }
 
-// 5. Each puncture's loop is the link of the removed vertex: the loop whose farthest vertex
-//    is nearest to the removed position.
+// 5. Each puncture's loop is the link of the removed vertex: the loop that holds its fan's
+//    ring (a seam cut may have joined it to more), or without a fan the loop whose farthest
+//    vertex is nearest to the removed position.
 void findPoles(const TriMesh& M, TopologyResult& R) {
-  for (const auto& mod : R.modifications) {
-    if (mod.kind != "puncture") continue;
-    Pole pole;
-    pole.position = mod.position;
+  for (auto& pole : R.poles) {
+    if (!pole.fan.empty()) {
+      const Eigen::Vector3d& ring = pole.fan.front().ring_position[0];
+      for (size_t l = 0; l < R.loops.size() && pole.loop < 0; ++l)
+        for (auto v : R.loops[l].vertices)
+          if (toEigen(M.point(v)) == ring) { pole.loop = int(l); break; }
+      if (pole.loop >= 0) continue;
+    }
     double best = std::numeric_limits<double>::infinity();
     for (size_t l = 0; l < R.loops.size(); ++l) {
       double far = 0;
-      for (auto v : R.loops[l].vertices) far = std::max(far, (toEigen(M.point(v)) - mod.position).norm());
+      for (auto v : R.loops[l].vertices) far = std::max(far, (toEigen(M.point(v)) - pole.position).norm());
       if (far < best) { best = far; pole.loop = int(l); }
     }
-    if (pole.loop < 0) continue;
-    R.poles.push_back(pole);
   }
+  R.poles.erase(std::remove_if(R.poles.begin(), R.poles.end(), [](const Pole& p) { return p.loop < 0; }), R.poles.end());
 }
 
 }  // namespace

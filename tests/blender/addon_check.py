@@ -46,6 +46,45 @@ color.pixels.foreach_get(px)
 assert px.reshape(-1, 4)[:, :3].std() > 0.01, "colour bake is flat"
 print("slitmap addon check: uv map", mesh.uv_layers.active.name, "images", color.size[:], "info OK")
 
+# Every polygon's UVs as Blender holds them: flipped (signed UV area < 0 against the
+# polygon's winding), flat (area 0), unset ((0, 0) everywhere: a part slitmap did not map) and the charts
+# (islands: polygons joined across an edge whose two loops carry the same UVs on both sides).
+uv = np.empty(len(mesh.loops) * 2)
+mesh.uv_layers["SlitMap"].data.foreach_get("uv", uv)
+uv = uv.reshape(-1, 2)
+lv = np.empty(len(mesh.loops), np.int32)
+mesh.loops.foreach_get("vertex_index", lv)
+flipped = flat = unset = 0
+edge_side = {}
+parent = list(range(len(mesh.polygons)))
+
+
+def find(a):
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+for poly in mesh.polygons:
+    idx = list(poly.loop_indices)
+    q = uv[idx]
+    if not np.any(q):
+        unset += 1
+        continue
+    area = 0.5 * sum(q[i, 0] * q[(i + 1) % len(q), 1] - q[(i + 1) % len(q), 0] * q[i, 1] for i in range(len(q)))
+    flipped += area < 0
+    flat += area == 0
+    for i in range(len(idx)):
+        a, b = idx[i], idx[(i + 1) % len(idx)]
+        other = edge_side.pop((lv[b], lv[a]), None)
+        if other is None:
+            edge_side[(lv[a], lv[b])] = (poly.index, uv[a], uv[b])
+        elif np.allclose(other[1], uv[b], atol=1e-6) and np.allclose(other[2], uv[a], atol=1e-6):
+            parent[find(poly.index)] = find(other[0])
+charts = len({find(p.index) for p in mesh.polygons if np.any(uv[list(p.loop_indices)])})
+print(f"slitmap addon check: polygons {len(mesh.polygons)}, flipped {flipped}, flat {flat}, unset {unset}, charts {charts}")
+
 # A material with the baked colour on the SlitMap UVs, for the GLB.
 mat = bpy.data.materials.new("slitmap")
 mat.use_nodes = True

@@ -5,6 +5,7 @@ here the GLB passes the Khronos validator and its UVs, read back, are the CLI's 
 Skipped (said) when blender is not on PATH or the corpus is absent."""
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 
@@ -17,6 +18,23 @@ ROOT = pathlib.Path(os.environ.get("SLITMAP_SOURCE_DIR", pathlib.Path(__file__).
 CLI = os.environ.get("SLITMAP_CLI", str(ROOT / "build" / "slitmap"))
 CORPUS = pathlib.Path(os.environ.get("SLITMAP_CORPUS_DIR", ROOT / ".." / "shared" / "meshes"))
 SCAN = CORPUS / "laurana50k_vcolor.ply"
+CLOSED = CORPUS / "ycb_banana" / "textured_simple_reoriented.obj"  # watertight, textured
+
+
+def run_addon(tmp_path, scan):
+    """The add-on in headless Blender on scan: (stdout, its UV figures)."""
+    zip_path = tmp_path / "slitmap_addon.zip"
+    if not zip_path.exists():
+        subprocess.run(["bash", str(ROOT / "tools/blender/make_addon_zip.sh"), str(zip_path)], check=True)
+    env = dict(os.environ, HOME=str(tmp_path))  # Blender's user add-on folder inside tmp_path
+    out = tmp_path / scan.stem
+    run = subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                          str(ROOT / "tests/blender/addon_check.py"), "--", str(zip_path), str(scan), str(out)],
+                         env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    m = re.search(r"polygons (\d+), flipped (\d+), flat (\d+), unset (\d+), charts (\d+)", run.stdout)
+    assert m, run.stdout[-3000:]
+    return run.stdout, out, dict(zip(("polygons", "flipped", "flat", "unset", "charts"), map(int, m.groups())))
 
 
 def corner_table(V, F, uv):
@@ -31,16 +49,16 @@ def corner_table(V, F, uv):
 @pytest.mark.skipif(shutil.which("blender") is None, reason="blender not on PATH: the add-on test is skipped")
 @pytest.mark.skipif(not SCAN.exists(), reason=f"{SCAN} not present: the add-on test is skipped")
 def test_addon_unwraps_bakes_and_exports_the_clis_uvs(tmp_path):
-    zip_path = tmp_path / "slitmap_addon.zip"
-    subprocess.run(["bash", str(ROOT / "tools/blender/make_addon_zip.sh"), str(zip_path)], check=True)
-    env = dict(os.environ, HOME=str(tmp_path))  # Blender's user add-on folder inside tmp_path
-    run = subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                          str(ROOT / "tests/blender/addon_check.py"), "--", str(zip_path), str(SCAN), str(tmp_path / "out")],
-                         env=env, capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert "Slit Map: 512x" in run.stdout
-    glb = tmp_path / "out" / "scan.glb"
-    assert (tmp_path / "out" / "scan.blend").stat().st_size > 0
+    stdout, out, uvs = run_addon(tmp_path, SCAN)
+    assert "Slit Map: 512x" in stdout
+    print("laurana in Blender:", uvs)
+    # One chart; the only faces not the right way up are the ones the library reports flat on
+    # a boundary (ears of the scan's holes: all three corners on one straight slit-map edge).
+    flat = int(re.search(r"(\d+) flat on a boundary", stdout).group(1))
+    assert uvs["charts"] == 1 and uvs["unset"] == 0, uvs
+    assert uvs["flipped"] + uvs["flat"] <= flat and flat <= 0.001 * uvs["polygons"], (uvs, flat)
+    glb = out / "scan.glb"
+    assert (out / "scan.blend").stat().st_size > 0
     v = subprocess.run(["node", str(ROOT / "tools/clients/validate.mjs"), str(glb)], capture_output=True, text=True)
     assert v.returncode == 0 and '"errors":0' in v.stdout, v.stdout + v.stderr
     # The CLI's atlas of the same scan at the same size.
@@ -65,3 +83,15 @@ def test_addon_unwraps_bakes_and_exports_the_clis_uvs(tmp_path):
     print(f"GLB triangles matched to the CLI's atlas: {matched} of {len(back.F)}, max UV difference {worst:.2e}")
     assert matched >= 0.99 * len(back.F)
     assert worst <= 2e-6  # float32 UVs in the GLB
+
+
+@pytest.mark.skipif(shutil.which("blender") is None, reason="blender not on PATH: the add-on test is skipped")
+@pytest.mark.skipif(not CLOSED.exists(), reason=f"{CLOSED} not present: the add-on test is skipped")
+def test_addon_gives_every_face_of_a_closed_model_valid_uvs(tmp_path):
+    # A watertight scan is punctured for the map; every one of its faces (the punctures' fans
+    # too) gets its UVs from the library for that very face: none flipped, none left unset,
+    # one chart.
+    stdout, _, uvs = run_addon(tmp_path, CLOSED)
+    print("banana in Blender:", uvs)
+    assert f"{uvs['polygons']} of {uvs['polygons']} triangles mapped" in stdout, stdout[-2000:]
+    assert uvs == {"polygons": uvs["polygons"], "flipped": 0, "flat": 0, "unset": 0, "charts": 1}

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "slitmap/atlas/even_layout.h"
+#include "slitmap/atlas/input_faces.h"
 #include "slitmap/util/mesh.h"
 #include "slitmap/map/slit_map.h"
 #include "slitmap/repair/topology.h"
@@ -53,6 +54,23 @@ struct AtlasOptions {
   EvenLayoutOptions even;    // square / power_of_two are taken from the fields above
 };
 
+// Pole bands: a puncture is a device of the computation, and the outputs put its one-ring
+// fan back (asset_mesh.h) with the pole at the image edge of its loop, V = 0 (gamma_0) or
+// V = 1 (gamma_1), the way a latitude-longitude sphere has its poles (each fan triangle's
+// pole corner at the U of its ring edge's middle). To give those triangles texels, the
+// layout leaves a band of b texels at that edge: V' = b0 / H + (1 - (b0 + b1) / H) V. The
+// band trades rows for the fan's stretch: with s the fan's share of the surface area and
+// B = r sqrt(W H / A) its height r (pole to ring edge) in mean texels, the band costs about
+// 2 b / H of the texture efficiency and the fan's L2 stretch adds s B^2 / (2 b^2) to L2^2;
+// the sum is least at b = (s B^2 H / 2)^(1/3), kept within [1, H / 16] texels.
+// A pole on a slit (a --puncture point that became a slit) gets no band: its fan lies flat
+// on the slit.
+struct PoleBand {
+  int loop = -1;
+  double v_pole = 0;     // the pole's V: 0 or 1
+  double texels = 0;     // b
+};
+
 struct AtlasLayout {
   LayoutKind kind = LayoutKind::Even;
   int width = 0, height = 0;
@@ -66,11 +84,19 @@ struct AtlasLayout {
   UvStretch stretch;                // of uv, as written (flipped: flipped_uv of the report)
   EvenLayoutResult even;            // iterations, energy, ... (when the even layout was computed)
   std::string fallback;             // why the conformal layout was written although even was asked
+  std::vector<PoleBand> pole_bands; // the bands left for the punctures' fans (at most two)
+  UnsplitResult unsplit;            // split vertices put on their edges (input_faces.h)
 };
 
-// Throws InputError for a size outside [16, 16384].
+
+// Throws InputError for a size outside [16, 16384]. With the topology's poles and splits,
+// the layout leaves the pole bands and is made a layout of the input's faces too
+// (unsplitLayout, before the slit gap).
 AtlasLayout layoutAtlas(const TriMesh& mesh, const SlitMap& map, const std::vector<BoundaryLoop>& loops,
-                        const AtlasOptions& options);
+                        const AtlasOptions& options, const std::vector<Pole>& poles = {},
+                        const std::vector<SplitVertex>& splits = {});
+// The layout of a prepared surface: its loops, poles and splits from its topology.
+AtlasLayout layoutAtlas(const TriMesh& mesh, const SlitMap& map, const TopologyResult& topology, const AtlasOptions& options);
 
 // (Re)applies the slit gap to a layout (its uv from uv_exact, the gaps, texel density and
 // stretch): the last step of layoutAtlas, also used to bake a derived surface's

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "slitmap/atlas/asset_mesh.h"
 #include "slitmap/atlas/atlas_layout.h"
 #include "slitmap/atlas/bake.h"
 #include "slitmap/jobs/pipeline.h"
@@ -34,12 +35,13 @@ struct SeamTrial {
 
 struct AtlasResult {
   MapResult map;
-  AtlasLayout layout;
+  AtlasLayout layout;              // on the prepared mesh (map.surface.clean.mesh): derived surfaces look it up
+  AssetMesh asset;                 // the user's asset with the atlas: what is baked and written
   BakeOutput bake;
   std::string color_source;
   std::string texture_used;        // the base-colour image sampled, if any
   std::vector<std::string> files;  // written, in order
-  std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake
+  std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake (per asset vertex)
   Image texture;                   // the source base colour (linear), if one was sampled
   double efficiency_without_cuts = 0;  // --cuts: the layout before any seam
   std::vector<SeamTrial> seam_trials;  // --cuts: in the order tried

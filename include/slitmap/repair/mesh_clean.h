@@ -45,11 +45,14 @@ struct CleanReport {
 };
 
 struct CleanMesh {
-  TriMesh mesh;                // the chosen component; halfedge texcoords = source UVs
+  TriMesh mesh;                // the chosen component; halfedge texcoords = source UVs; origins (util/mesh.h)
   bool has_uv = false;         // mesh.has_halfedge_texcoords2D()
   bool has_color = false;      // mesh.has_vertex_colors()
   TextureRef texture;          // base-colour texture of the source
   std::string source_path;
+  // Per source position, the position it was welded into (itself if none): the vertex
+  // origin (util/mesh.h) of every input corner.
+  std::vector<int> position_rep;
   CleanReport report;
 };
 

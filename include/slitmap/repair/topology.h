@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -44,11 +45,31 @@ struct TopologyOptions {
   bool far_poles = false;                  // --outer far: puncture both ends of a longest geodesic
 };
 
-// A puncture: the loop it left (the link of the removed vertex) and the removed vertex's
-// position. Remeshes close such loops again (a pole), so a closed input stays closed.
+// One face of a punctured vertex's one-ring fan, as it was: (pole, ring[0], ring[1]) in the
+// mesh's orientation, so the boundary half-edge ring[0] -> ring[1] of the pole's loop (found
+// by its end points' positions, which no later edit moves) is where it sat.
+struct PoleFace {
+  int origin = -1;                         // its source triangle (util/mesh.h origins)
+  std::array<Eigen::Vector3d, 2> ring_position{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector2f, 3> source_uv{};  // corner UVs (pole, ring[0], ring[1]), if the mesh had any
+};
+
+// A puncture: the loop it left (the link of the removed vertex), the removed vertex and its
+// fan. A puncture is a device of the computation, not an edit of the user's asset: the
+// outputs put the fan back (atlas/asset_mesh.h), remeshes close the loop with a cap, so a
+// closed input stays closed.
 struct Pole {
   int loop = -1;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  int vertex_origin = -1;
+  Eigen::Vector4f color = Eigen::Vector4f::Ones();  // its vertex colour, if the mesh had colours
+  std::vector<PoleFace> fan;
+};
+
+// A vertex made by splitting the edge (a, b) at its midpoint (vertex indices of the edited
+// mesh, which no later edit renumbers).
+struct SplitVertex {
+  int vertex = -1, a = -1, b = -1;
 };
 
 struct TopologyResult {
@@ -60,6 +81,7 @@ struct TopologyResult {
   std::vector<Pole> poles;          // loops that are punctures (not holes of the input)
   std::vector<Eigen::Vector3d> far_poles;  // --outer far: the two punctured positions
   std::vector<int> far_loops;       // --outer far: their loops (gamma_0, gamma_1 of the map)
+  std::vector<SplitVertex> splits;  // every edge split, in the order made (a later one may split a half)
 };
 
 // Edits mesh in place as described above. Throws InputError if it cannot.
@@ -68,7 +90,7 @@ TopologyResult prepareTopology(TriMesh& mesh, const TopologyOptions& options, co
 // Splits the given edges (vertex index pairs) at their midpoints, in rounds so that no face
 // is split twice at once; corner UVs and colours are interpolated. Vertex indices of the
 // mesh are kept (new vertices are appended). Returns the number of edges split.
-long splitEdges(TriMesh& mesh, std::vector<std::pair<int, int>> edges);
+long splitEdges(TriMesh& mesh, std::vector<std::pair<int, int>> edges, std::vector<SplitVertex>* record = nullptr);
 
 // The vertex farthest from the boundary along the surface (Dijkstra on edge lengths from every
 // boundary vertex): the tip of the longest limb, where a seam cut helps the atlas most.

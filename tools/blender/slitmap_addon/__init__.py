@@ -5,9 +5,9 @@ atlas (even or conformal layout) into the active UV map (a new "SlitMap" if ther
 "Slit Map Bake" writes it into the UV map "SlitMap" and bakes colour (the active material's
 base-colour image through the active UV map, or the colour attribute) and the normal into
 new images packed in the .blend. Both run the slitmap Python module (the
-library, not the CLI) on the mesh's triangles (modifiers not applied), with Blender's
-progress cursor, are
-undoable, and report a mesh slitmap cannot map in the status bar.
+library, not the CLI) on the mesh's triangles (modifiers not applied) and write the UVs the
+library gives for those very triangles (no matching by position), with Blender's progress
+cursor, are undoable, and report a mesh slitmap cannot map in the status bar.
 
 Needs the slitmap module importable from Blender's Python: tools/install_python.sh (Debian:
 Blender runs on the system python3), or the add-on zip built with the module inside
@@ -75,48 +75,36 @@ def mesh_arrays(mesh):
     return V.reshape(-1, 3), tri_v.reshape(-1, 3), tri_l.reshape(-1, 3)
 
 
-def corner_uvs(V, tri_v, result):
-    """Per loop-triangle corner, the UV of the slitmap face with the same three corners
-    (the library's mesh is the input cleaned and edited: matched by exact positions), else
-    the UV of any slitmap corner at that vertex position. Returns (m, 3, 2) and the count
-    of triangles matched exactly."""
-    key = lambda p: p.astype(np.float64).tobytes()
-    faces = {}
-    for f, tri in enumerate(result.F):
-        ks = [key(result.V[v]) for v in tri]
-        faces[tuple(sorted(ks))] = (f, ks)
-    per_vertex = {}
-    for f, tri in enumerate(result.F):
-        for k, v in enumerate(tri):
-            per_vertex.setdefault(key(result.V[v]), result.uv[f, k])
-    out = np.zeros((len(tri_v), 3, 2))
-    matched = 0
-    for t, tri in enumerate(tri_v):
-        ks = [key(V[v]) for v in tri]
-        hit = faces.get(tuple(sorted(ks)))
-        if hit:
-            f, fk = hit
-            for k in range(3):
-                out[t, k] = result.uv[f, fk.index(ks[k])]
-            matched += 1
-        else:
-            for k in range(3):
-                out[t, k] = per_vertex.get(ks[k], (0.0, 0.0))
-    return out, matched
+def corner_uvs(result):
+    """Per loop-triangle corner, the atlas UV of the caller's own triangle: the library maps
+    its result back onto the input's faces (result.uv is (len(F), 3, 2) for the F it was
+    given; a split or punctured face keeps its original corners' UVs). A triangle slitmap
+    did not map (result.mapped False: a part of the mesh other than the one mapped) gets
+    (0, 0). Returns (m, 3, 2) and the count of triangles mapped."""
+    mapped = np.asarray(result.mapped, bool)
+    uv = np.where(mapped[:, None, None], np.nan_to_num(result.uv), 0.0)
+    return uv, int(mapped.sum())
 
 
 def write_uv_layer(mesh, name, tri_l, uv, make_active=True):
-    """Writes per-corner UVs into the UV map `name` (created if missing), U unwrapped per
-    polygon so a polygon across the periodic cut stays whole (textures repeat in U)."""
+    """Writes per-corner UVs into the UV map `name` (created if missing). Each triangle's U is
+    continuous as the library gives it (U repeats: a triangle across the periodic seam runs
+    past 1); a polygon of several triangles is kept whole by shifting each later triangle by
+    whole periods to agree with the loops its earlier triangles wrote."""
     layer = mesh.uv_layers.get(name) or mesh.uv_layers.new(name=name)
     if layer is None:
         raise ValueError(f"the mesh already has the most UV maps Blender allows: remove one for '{name}'")
     loops = np.zeros((len(mesh.loops), 2))
-    loops[tri_l.reshape(-1)] = uv.reshape(-1, 2)
-    for poly in mesh.polygons:
-        idx = list(poly.loop_indices)
-        u0 = loops[idx[0], 0]
-        loops[idx, 0] -= np.round(loops[idx, 0] - u0)
+    written = np.zeros(len(mesh.loops), bool)
+    for t in range(len(tri_l)):
+        idx = tri_l[t]
+        q = uv[t].copy()
+        done = written[idx]
+        if done.any():
+            k = int(np.argmax(done))
+            q[:, 0] += np.round(loops[idx[k], 0] - q[k, 0])
+        loops[idx] = q
+        written[idx] = True
     layer.data.foreach_set("uv", loops.reshape(-1))
     if make_active:
         mesh.uv_layers.active = layer
@@ -232,7 +220,7 @@ class _SlitMapOperator:
             else:
                 result = sm.atlas(V, tri_v, bake=("checker",), samples=1, **kw)
             wm.progress_update(3)
-            uv_corner, matched = corner_uvs(V, tri_v, result)
+            uv_corner, matched = corner_uvs(result)
             # Unwrap writes into the active UV map, as Blender's unwraps do; Bake keeps the
             # source UVs (its colour was sampled through them) and writes the map "SlitMap".
             active = mesh.uv_layers.active
@@ -248,8 +236,11 @@ class _SlitMapOperator:
                 new_image(obj.name + "_slitmap_normal", result.images["normal"], False)
             wm.progress_update(4)
             eff = result.report["atlas"].get("texture_efficiency", 0)
+            # Faces with all corners on one hole's edge (ears) lie flat in a slit map, whose
+            # boundaries are straight; the report counts them.
+            flat = result.report["atlas"].get("unsplit", {}).get("input_faces_flipped", 0)
             self.report({"INFO"}, f"Slit Map: {result.width}x{result.height}, efficiency {eff:.3f}, "
-                                  f"{matched} of {len(tri_v)} triangles matched")
+                                  f"{matched} of {len(tri_v)} triangles mapped, {flat} flat on a boundary")
             return {"FINISHED"}
         except ImportError as e:
             self.report({"ERROR"}, f"Slit Map: the slitmap module is not installed ({e}): run tools/install_python.sh")
