@@ -315,6 +315,36 @@ TEST(Export, CorpusGlbsPassTheValidator) {
   }
 }
 
+TEST(Export, ClosedAndDiskModelsComeBackWatertightWithEveryFace) {
+  // A puncture is a device of the map: the GLB of a closed model (or a disk) has every input
+  // face, the punctures' fans included, and no boundary the input did not have (counted after
+  // welding equal positions: the GLB splits vertices along the UV seam).
+  auto dir = tempDir("export_closed");
+  std::vector<std::string> inputs;
+  writeSourceObj((dir / "sphere.obj").string(), meshSphere(1.0, 4));
+  writeSourceObj((dir / "disk.obj").string(), meshPlanarDomain(circleCurve({0, 0}, 1.0), {}, 0.06));
+  inputs = {(dir / "sphere.obj").string(), (dir / "disk.obj").string()};
+  if (haveCorpus())
+    for (const char* f : {"igea.ply", "ycb_banana/textured_simple_reoriented.obj"}) inputs.push_back(corpus(f));
+  else
+    std::printf("../shared/meshes not found: corpus models skipped\n");
+  for (const auto& in : inputs) {
+    const std::string out = (dir / (std::to_string(std::hash<std::string>{}(in)) + ".glb")).string();
+    RunResult r = runCli("export " + in + " -o " + out + " --size 512 --quiet --json " + out + ".json");
+    ASSERT_EQ(r.exit_code, 0) << in << ": " << r.err;
+    const CleanMesh before = cleanMesh(readMesh(in)), after = cleanMesh(readMesh(out));
+    const auto report = nlohmann::json::parse(readBytes(out + ".json"));
+    std::printf("%s: %zu -> %zu faces, %zu -> %zu boundary loops, %ld fan faces restored\n", in.c_str(),
+                before.mesh.n_faces(), after.mesh.n_faces(), boundaryLoops(before.mesh).size(),
+                boundaryLoops(after.mesh).size(), report["atlas"]["restored_pole_faces"].get<long>());
+    EXPECT_EQ(boundaryLoops(after.mesh).size(), boundaryLoops(before.mesh).size()) << in;
+    EXPECT_EQ(after.report.components.size(), 1u) << in;
+    EXPECT_GE(after.mesh.n_faces(), before.mesh.n_faces()) << in;
+    EXPECT_GT(report["atlas"]["restored_pole_faces"].get<long>(), 0) << in;
+    EXPECT_EQ(report["atlas"]["flipped_uv"].get<long>(), 0) << in;
+  }
+}
+
 TEST(Export, RoundTripRebakesTheSameAtlas) {
   // slitmap reads its own GLB back (welding the seam duplicates) and bakes the atlas again
   // from the embedded texture: the same surface and layout, and with one sample per texel
