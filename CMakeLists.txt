@@ -94,7 +94,8 @@ slitmap_stage(util src/util/error.cpp src/util/atomic_file.cpp src/util/progress
   src/util/mesh.cpp src/util/image.cpp)
 target_link_libraries(slitmap_util PUBLIC Eigen3::Eigen OpenMeshCore)
 
-slitmap_stage(io src/io/mesh_io.cpp src/io/file_refs.cpp src/io/generate.cpp)
+slitmap_stage(io src/io/mesh_io.cpp src/io/reader_common.cpp src/io/read_obj.cpp src/io/read_ply.cpp src/io/read_off.cpp
+  src/io/read_stl.cpp src/io/read_gltf.cpp src/io/file_refs.cpp src/io/generate.cpp)
 target_link_libraries(slitmap_io PUBLIC slitmap_util PRIVATE TinyGLTF::TinyGLTF)
 
 slitmap_stage(repair src/repair/mesh_clean.cpp src/repair/topology.cpp)
@@ -126,7 +127,7 @@ if(SLITMAP_HAVE_CHOLMOD)
 endif()
 
 slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/loop_choice.cpp src/atlas/fold_untangle.cpp
-  src/atlas/atlas_layout.cpp src/atlas/input_faces.cpp src/atlas/asset_mesh.cpp src/atlas/bake.cpp)
+  src/atlas/atlas_layout.cpp src/atlas/input_faces.cpp src/atlas/asset_mesh.cpp src/atlas/texture_set.cpp src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 
 slitmap_stage(quad src/quad/adaptive_grid.cpp src/quad/lattice_surface.cpp src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp

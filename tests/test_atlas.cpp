@@ -40,7 +40,7 @@ AtlasResult atlas(const std::string& mesh, const std::string& out, int size, dou
 // atlas through the atlas UVs, at random surface points.
 double roundTripPsnr(const AtlasResult& r, const std::string& atlas_png, bool flip = false) {
   const TriMesh& M = r.map.surface.clean.mesh;
-  const Image src = r.texture_used == "embedded" ? readColorTexture(r.map.surface.clean.texture, "test")
+  const Image src = r.texture_used == "embedded" ? readColorTexture(r.map.surface.clean.materials.at(0).base_color, "test")
                                                   : readColorTexture({r.texture_used, {}, ""}, "test");
   const Image atl = readColorTexture({atlas_png, {}, ""}, "test");
   std::mt19937_64 rng(42);
@@ -299,8 +299,8 @@ TEST(Export, GlbAndGltfPassTheKhronosValidator) {
   // Layout of the GLB: read back with slitmap's own reader.
   SourceMesh back = readMesh((dir / "face.glb").string());
   EXPECT_FALSE(back.corner_uv.empty());
-  EXPECT_FALSE(back.base_color.bytes.empty());
-  EXPECT_EQ(back.base_color.mime, "image/png");
+  EXPECT_FALSE(back.materials.at(0).base_color.bytes.empty());
+  EXPECT_EQ(back.materials.at(0).base_color.mime, "image/png");
 }
 
 TEST(Export, CorpusGlbsPassTheValidator) {
@@ -441,8 +441,7 @@ TEST(Atlas, TransferThroughTheDomainMatchesTheDirectBake) {
   Progress p(true);
   AtlasResult r = computeAtlas(req, p);
   const TriMesh& M = r.map.surface.clean.mesh;
-  const Image tex = readColorTexture(r.map.surface.clean.texture, "test");
-  MeshEvaluator direct(M, r.layout, &tex);
+  MeshEvaluator direct(M, r.layout, r.textures.get());
   DomainLocator loc(M, r.map.map);
   DomainTransferEvaluator transfer(M, r.map.tau, loc, direct);
   BakeRequest b;
@@ -465,6 +464,6 @@ TEST(Export, QuadAndLimitSurfacesAreValidAndTextured) {
     // The texture was baked onto the derived surface: reading it back gives UVs and an image.
     SourceMesh back = readMesh(glb);
     EXPECT_FALSE(back.corner_uv.empty()) << surface;
-    EXPECT_FALSE(back.base_color.bytes.empty()) << surface;
+    EXPECT_FALSE(back.materials.at(0).base_color.bytes.empty()) << surface;
   }
 }

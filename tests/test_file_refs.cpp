@@ -105,17 +105,17 @@ TEST(FileRefs, GltfImagesAndBuffersStayInTheFolder) {
   // inside the folder: read, and the image's bytes are the file's
   writeText(t.sub / "ok.gltf", gltf("tex/a.png"));
   const SourceMesh m = readMesh((t.sub / "ok.gltf").string());
-  EXPECT_EQ(std::string(m.base_color.bytes.begin(), m.base_color.bytes.end()), "inside");
+  EXPECT_EQ(std::string(m.materials.at(0).base_color.bytes.begin(), m.materials.at(0).base_color.bytes.end()), "inside");
   // opted in: the external image is read
   const SourceMesh e = readMesh((t.sub / "dotdot.gltf").string(), ReadOptions{true});
-  EXPECT_EQ(std::string(e.base_color.bytes.begin(), e.base_color.bytes.end()), "not an image, must never be read");
+  EXPECT_EQ(std::string(e.materials.at(0).base_color.bytes.begin(), e.materials.at(0).base_color.bytes.end()), "not an image, must never be read");
 }
 
 TEST(FileRefs, ObjMtllibAndMapKdStayInTheFolder) {
   Tree t;
   writeText(t.sub / "m.obj", kTriangleObj);
   writeText(t.sub / "m.mtl", "newmtl mat\nmap_Kd tex/a.png\n");
-  EXPECT_EQ(readMesh((t.sub / "m.obj").string()).base_color.path, (t.sub / "tex" / "a.png").string());
+  EXPECT_EQ(readMesh((t.sub / "m.obj").string()).materials.at(0).base_color.path, (t.sub / "tex" / "a.png").string());
   for (const std::string& kd : {std::string("../secret.png"), (t.root / "up" / "secret.png").string(), std::string("file:../secret.png")}) {
     writeText(t.sub / "m.mtl", "newmtl mat\nmap_Kd " + kd + "\n");
     EXPECT_NE(refused((t.sub / "m.obj").string()).find("file reference '" + kd + "'"), std::string::npos) << kd;

@@ -48,7 +48,7 @@ TEST(MeshIo, ObjWithUvAndMtlTexture) {
   EXPECT_EQ(m.triangles[0][2], 2);
   EXPECT_FLOAT_EQ(m.corner_uv[0][2].x(), 1.f);
   EXPECT_FLOAT_EQ(m.corner_uv[0][2].y(), 1.f);
-  EXPECT_EQ(m.base_color.path, (dir / "tex.png").string());
+  EXPECT_EQ(m.materials.at(0).base_color.path, (dir / "tex.png").string());
 }
 
 TEST(MeshIo, ObjIndexFormsColoursAndErrors) {

@@ -17,7 +17,7 @@ ALLOWED = {
     "quad": {"util", "io", "repair", "map"},
     "cage": {"util", "io", "repair", "map", "quad"},
     "displace": {"util", "io", "repair", "map", "atlas", "quad", "cage"},
-    "image": {"util", "io"},
+    "image": {"util", "io", "repair", "map", "atlas"},  # it loads the atlas's source textures (texture_set.h)
     "gltf": {"util", "io"},
     "jobs": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf"},
     "cli": {"util", "io", "repair", "map", "atlas", "quad", "cage", "displace", "image", "gltf", "jobs"},

@@ -31,11 +31,35 @@ std::vector<std::string> parseBakeList(const std::string& list) {
   return out;
 }
 
-MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const Image* tex) : texture_(tex) {
-  const bool uv = M.has_halfedge_texcoords2D() && tex && !tex->empty();
+namespace {
+
+// The footprint of one atlas sample in source texels: the source UVs' Jacobian over the atlas
+// UVs (one per triangle), scaled to texels on both sides, at `samples` jittered samples per
+// atlas texel; log2 of its longer axis is the level of detail.
+float levelOfDetail(const std::array<Eigen::Vector2f, 3>& src, const Eigen::Vector2d T[3], double atlas_w, double atlas_h,
+                    const TextureImage& img, int samples) {
+  const Eigen::Vector2d a1 = (T[1] - T[0]).cwiseProduct(Eigen::Vector2d(atlas_w, atlas_h));
+  const Eigen::Vector2d a2 = (T[2] - T[0]).cwiseProduct(Eigen::Vector2d(atlas_w, atlas_h));
+  const double det = a1.x() * a2.y() - a1.y() * a2.x();
+  if (!(std::abs(det) > 1e-12)) return 0;
+  const Eigen::Vector2d s1 = (src[1] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img.width(), img.height()));
+  const Eigen::Vector2d s2 = (src[2] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img.width(), img.height()));
+  // d(source texels) / d(atlas texels) = [s1 s2] [a1 a2]^-1
+  Eigen::Matrix2d A, S;
+  A << a1, a2;
+  S << s1, s2;
+  const Eigen::Matrix2d J = S * A.inverse();
+  const double len = std::max(J.col(0).norm(), J.col(1).norm()) / std::sqrt(double(std::max(1, samples)));
+  return len > 1 ? float(std::log2(len)) : 0.f;
+}
+
+}  // namespace
+
+MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const TextureSet* textures, int samples) {
+  const bool uv = M.has_halfedge_texcoords2D();
   const bool vc = M.has_vertex_colors();
-  color_source_ = uv ? "texture" : vc ? "vertex_colors" : "constant";
-  use_texture_ = uv;
+  OriginProperties origins;
+  const bool has_origins = findOrigins(M, origins);
   const size_t nv = M.n_vertices();
   normal_.assign(nv, Eigen::Vector3f::Zero());
   tangent_.assign(nv, Eigen::Vector3f::Zero());
@@ -54,7 +78,10 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
   }
   face_vertices_.resize(M.n_faces());
   face_normal_.resize(M.n_faces());
+  const bool materials = textures && !textures->materials.empty();
   if (uv) face_uv_.resize(M.n_faces());
+  if (materials) face_texture_.resize(M.n_faces()), face_factor_.resize(M.n_faces(), Eigen::Vector4f::Ones());
+  long textured = 0;
   for (auto f : M.faces()) {
     int k = 0;
     Eigen::Vector3d P[3];
@@ -70,6 +97,8 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
       }
       ++k;
     }
+    if (materials)
+      textured += setFaceTexture(*textures, has_origins ? M.property(origins.face, f) : -1, uv, T, layout, samples, f.idx());
     const Eigen::Vector3d e1 = P[1] - P[0], e2 = P[2] - P[0];
     const Eigen::Vector3d n = e1.cross(e2);  // |n| = 2 area: area weighting for free
     face_normal_[size_t(f.idx())] = n.normalized().cast<float>();
@@ -89,6 +118,10 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
       bitangent_[v] += (area * dV.normalized()).cast<float>();
     }
   }
+  color_source_ = textured > 0 ? (textured == long(M.n_faces()) ? "texture" : "texture and materials")
+                  : vc         ? "vertex_colors"
+                  : materials  ? "materials"
+                               : "constant";
   for (size_t v = 0; v < nv; ++v) {
     Eigen::Vector3f n = normal_[v].normalized();
     if (!n.allFinite()) n = Eigen::Vector3f::UnitZ();
@@ -103,6 +136,26 @@ MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const 
     if (b.dot(bitangent_[v]) < 0) b = -b;
     bitangent_[v] = b;
   }
+}
+
+// The face's material, its image and the lookup (transformed source UVs less the tile's
+// offset, wrap, level of detail); 1 if the face samples an image.
+int MeshEvaluator::setFaceTexture(const TextureSet& textures, int origin, bool uv, const Eigen::Vector2d T[3],
+                                  const AtlasLayout& layout, int samples, int f) {
+  const int m = textures.materialOf(origin);
+  FaceTexture& ft = face_texture_[size_t(f)];
+  if (m < 0) return 0;
+  ft.material = true;
+  const Material& mat = textures.materials[size_t(m)];
+  face_factor_[size_t(f)] = mat.factor;
+  if (!uv) return 0;
+  auto& st = face_uv_[size_t(f)];
+  for (auto& c : st) c = mat.transform.leftCols<2>() * c + mat.transform.col(2);
+  ft.image = textures.imageFor(m, (st[0] + st[1] + st[2]) / 3.f, ft.offset, ft.clamp);
+  if (!ft.image) return 0;
+  for (auto& c : st) c -= ft.offset;
+  ft.lod = levelOfDetail(st, T, layout.width, layout.height, *ft.image, samples);
+  return 1;
 }
 
 void MeshEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs, SurfacePoint& out) const {
@@ -121,15 +174,20 @@ void MeshEvaluator::evaluate(int face, const Eigen::Vector3f& w, unsigned needs,
     out.normal_detail = face_normal_[size_t(face)];
   }
   if (!(needs & kNeedColor)) return;
-  if (use_texture_) {
+  const FaceTexture* ft = face_texture_.empty() ? nullptr : &face_texture_[size_t(face)];
+  if (ft && ft->image) {
     const auto& t = face_uv_[size_t(face)];
     const Eigen::Vector2f st = w[0] * t[0] + w[1] * t[1] + w[2] * t[2];
-    float c[4] = {0, 0, 0, 1};
-    sampleBilinear(*texture_, st.x(), st.y(), Wrap::Repeat, Wrap::Repeat, c);
+    float c[3];
+    const Wrap wrap = ft->clamp ? Wrap::Clamp : Wrap::Repeat;
+    ft->image->sample(st.x(), st.y(), ft->lod, wrap, wrap, c);
     out.color = Eigen::Vector3f(c[0], c[1], c[2]);
   } else if (!color_.empty()) {
     out.color = lerp(color_);
+  } else if (ft && ft->material) {
+    out.color = Eigen::Vector3f::Ones();
   }
+  if (ft && ft->material) out.color = out.color.cwiseProduct(face_factor_[size_t(face)].head<3>());
 }
 
 DomainTransferEvaluator::DomainTransferEvaluator(const TriMesh& T, const std::vector<Eigen::Vector2d>& tau,

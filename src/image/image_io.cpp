@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <map>
 #include <array>
 #include <cmath>
 #include <cctype>
@@ -129,6 +130,107 @@ Image readColorTexture(const TextureRef& ref, const std::string& context) {
   const bool srgb = isEncodedInteger(in->spec());
   Image raw = readWith(std::move(in), name);
   return toLinearRgb(raw, srgb);
+}
+
+namespace {
+
+// An ImageInput on a texture reference (file or embedded bytes), its PNG chunks checked first.
+struct OpenTexture {
+  std::unique_ptr<OIIO::Filesystem::IOMemReader> mem;
+  std::unique_ptr<OIIO::ImageInput> in;
+  std::string name;
+};
+
+OpenTexture openTexture(const TextureRef& ref, const std::string& context) {
+  OpenTexture t;
+  t.name = ref.path.empty() ? context + " (embedded texture)" : ref.path;
+  if (!ref.bytes.empty()) {
+    std::string ext = ref.mime == "image/jpeg" ? "jpg" : ref.mime == "image/png" ? "png" : "";
+    if (ext.empty()) ext = ref.bytes.size() > 3 && ref.bytes[0] == 0xFF && ref.bytes[1] == 0xD8 ? "jpg" : "png";
+    const auto* data = ref.bytes.data();
+    checkPngChunks(
+        [&](size_t off, unsigned char* buf, size_t len) {
+          std::memcpy(buf, data + off, len);
+          return true;
+        },
+        ref.bytes.size(), t.name);
+    t.mem = std::make_unique<OIIO::Filesystem::IOMemReader>(ref.bytes.data(), ref.bytes.size());
+    t.in = OIIO::ImageInput::open("embedded." + ext, nullptr, t.mem.get());
+  } else {
+    std::error_code ec;
+    if (!std::filesystem::exists(ref.path, ec)) throw InputError(fileMessage(ref.path, "texture file not found"));
+    checkPngFile(ref.path);
+    t.in = OIIO::ImageInput::open(ref.path);
+  }
+  if (!t.in) throw InputError(fileMessage(t.name, "cannot read texture: " + OIIO::geterror()));
+  const OIIO::ImageSpec& spec = t.in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw InputError(fileMessage(t.name, "image has no pixels"));
+  if (spec.depth > 1) throw InputError(fileMessage(t.name, "volume images are not supported"));
+  return t;
+}
+
+}  // namespace
+
+TextureImage readTextureImage(const TextureRef& ref, const std::string& context, bool flip_v) {
+  OpenTexture t = openTexture(ref, context);
+  const OIIO::ImageSpec spec = t.in->spec();
+  if (spec.format.basetype != OIIO::TypeDesc::UINT8) {
+    t.in->close();
+    Image img = readColorTexture(ref, context);
+    if (flip_v)
+      for (int y = 0; y < img.height / 2; ++y)
+        std::swap_ranges(img.at(0, y), img.at(0, y) + size_t(img.width) * 3, img.at(0, img.height - 1 - y));
+    return TextureImage::fromLinear(img);
+  }
+  checkMemory(t.name, "the " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + " texture",
+              TextureImage::estimateBytes(spec.width, spec.height, true) +
+                  double(spec.width) * double(spec.height) * double(spec.nchannels));
+  const int nc = spec.nchannels;
+  std::vector<std::uint8_t> raw(size_t(spec.width) * size_t(spec.height) * size_t(nc));
+  if (!t.in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, raw.data()))
+    throw InputError(fileMessage(t.name, "cannot decode image: " + t.in->geterror()));
+  t.in->close();
+  std::vector<std::uint8_t> rgb(size_t(spec.width) * size_t(spec.height) * 3);
+  for (int y = 0; y < spec.height; ++y) {
+    const size_t src_row = size_t(flip_v ? spec.height - 1 - y : y);
+    for (int x = 0; x < spec.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        rgb[(size_t(y) * size_t(spec.width) + size_t(x)) * 3 + size_t(c)] =
+            raw[(src_row * size_t(spec.width) + size_t(x)) * size_t(nc) + size_t(std::min(c, nc - 1))];
+  }
+  return TextureImage::fromSrgb8(spec.width, spec.height, std::move(rgb));
+}
+
+std::shared_ptr<const TextureSet> loadTextureSet(const std::vector<Material>& materials, const std::vector<int>& face_material,
+                                                 const std::vector<std::set<int>>& used, const std::string& context) {
+  auto S = std::make_shared<TextureSet>();
+  S->materials = materials;
+  S->face_material = face_material;
+  S->images.resize(materials.size());
+  // Every image the faces use, each file once; the total checked before decoding any.
+  struct Want { size_t material; int tile; TextureRef ref; };
+  std::vector<Want> wants;
+  for (size_t m = 0; m < materials.size() && m < used.size(); ++m)
+    for (int tile : used[m]) {
+      TextureRef ref = materials[m].base_color;
+      if (materials[m].udim) ref.path = udimTilePath(ref.path, tile);
+      wants.push_back({m, tile, ref});
+    }
+  double total = 0;
+  for (const auto& w : wants) {
+    OpenTexture t = openTexture(w.ref, context);
+    const auto& spec = t.in->spec();
+    total += TextureImage::estimateBytes(spec.width, spec.height, spec.format.basetype == OIIO::TypeDesc::UINT8);
+  }
+  checkMemory(context, std::to_string(wants.size()) + " texture images", total);
+  std::map<std::string, std::shared_ptr<const TextureImage>> by_file;
+  for (const auto& w : wants) {
+    const std::string key = w.ref.path.empty() ? "embedded:" + std::to_string(w.material) : w.ref.path;
+    auto it = by_file.find(key);
+    if (it == by_file.end()) it = by_file.emplace(key, std::make_shared<const TextureImage>(readTextureImage(w.ref, context))).first;
+    S->images[w.material][w.tile] = it->second;
+  }
+  return S;
 }
 
 Image readImageRaw(const std::string& path) {

@@ -73,6 +73,31 @@ void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, Atl
   }
 }
 
+// What the colour bake samples: --texture (or the Python module's array) for every face, or
+// the images of the surface's own materials (each face its own), or only the materials'
+// factors. Null when there is nothing but vertex colours or grey.
+std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const PreparedSurface& S, std::string& used) {
+  const CleanMesh& C = S.clean;
+  if (req.texture_image) {
+    used = "array";
+    return std::make_shared<const TextureSet>(TextureSet::single(TextureImage::fromLinear(*req.texture_image)));
+  }
+  if (!req.texture.empty()) {
+    used = req.texture;
+    return std::make_shared<const TextureSet>(TextureSet::single(readTextureImage({req.texture, {}, ""}, req.map.input, req.texture_flip_v)));
+  }
+  if (C.materials.empty()) return nullptr;
+  std::vector<std::set<int>> images(C.materials.size());
+  if (C.has_uv) images = imagesUsed(C.mesh, S.topology.poles, C.materials, C.face_material);
+  auto set = loadTextureSet(C.materials, C.face_material, images, req.map.input);
+  for (size_t m = 0; m < images.size(); ++m)
+    if (!images[m].empty()) {
+      const TextureRef& ref = C.materials[m].base_color;
+      used += (used.empty() ? "" : ", ") + (ref.path.empty() ? std::string("embedded") : ref.path);
+    }
+  return set;
+}
+
 }  // namespace
 
 void checkAtlasOutput(const std::string& out_dir) {
@@ -109,26 +134,13 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
               (req.layout.layout == LayoutKind::Even ? estimateEvenLayoutBytes(faces) : estimateMapBytes(faces)) +
                   estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
 
-  // The source texture is needed only by the colour bake.
-  Image texture;
+  // The source images are needed only by the colour bake (and its errors come before any file).
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
   if ((!req.texture.empty() || req.texture_image) && !R.map.surface.clean.has_uv)
     throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
-  if (want_color && (!req.texture.empty() || req.texture_image || R.map.surface.clean.texture.present()) &&
-      R.map.surface.clean.has_uv) {
+  if (want_color) {
     progress.begin("texture");
-    TextureRef ref = R.map.surface.clean.texture;
-    if (!req.texture.empty()) ref = TextureRef{req.texture, {}, ""};
-    texture = req.texture_image ? *req.texture_image : readColorTexture(ref, req.map.input);
-    if (req.texture_image) ref.path = "array";
-    if (req.texture_flip_v) {  // rows reversed: sampling (s, t) then reads the source at (s, 1 - t)
-      Image flipped(texture.width, texture.height, texture.channels);
-      for (int y = 0; y < texture.height; ++y)
-        std::copy(texture.at(0, y), texture.at(0, y) + size_t(texture.width) * size_t(texture.channels),
-                  flipped.at(0, texture.height - 1 - y));
-      texture = std::move(flipped);
-    }
-    R.texture_used = ref.path.empty() ? "embedded" : ref.path;
+    R.textures = sourceTextures(req, R.map.surface, R.texture_used);
   }
   progress.begin("layout");
   R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.layout);
@@ -153,12 +165,11 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   R.asset = buildAssetMesh(R.map.surface.clean.mesh, R.layout, R.map.surface.topology.poles);  // with the seams kept
   progress.begin("bake");
   const TriMesh& Mb = R.asset.mesh;
-  MeshEvaluator eval(Mb, R.asset.layout, texture.empty() ? nullptr : &texture);
+  MeshEvaluator eval(Mb, R.asset.layout, R.textures.get(), req.bake.samples);
   R.color_source = eval.colorSource();
   R.bake = bakeAtlas(Mb, R.asset.layout, eval, req.bake);
   R.vertex_normals = eval.vertexNormals();
   R.vertex_tangents = eval.vertexTangents();
-  R.texture = std::move(texture);  // kept for bakes of derived surfaces
   return R;
 }
 

@@ -156,7 +156,7 @@ DerivedSurfaceStats exportDerivedSurface(const std::string& kind, const AtlasRes
     }
   }
   // Source: the original scan, with its texture when it has one.
-  MeshEvaluator source(M, A.layout, A.texture.empty() ? nullptr : &A.texture);
+  MeshEvaluator source(M, A.layout, A.textures.get(), req.bake.samples);
   DomainTransferEvaluator transfer(target.mesh, tau, loc, source);
   MeshEvaluator frame(target.mesh, L, nullptr);
   RetargetEvaluator eval(frame, transfer);

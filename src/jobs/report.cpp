@@ -67,9 +67,15 @@ json modificationsJson(const PreparedSurface& S) {
 
 json meshJson(const PreparedSurface& S) {
   const TriMesh& M = S.clean.mesh;
-  json tex = nullptr;
-  if (S.clean.texture.present())
-    tex = {{"path", S.clean.texture.path}, {"embedded_bytes", S.clean.texture.bytes.size()}, {"mime", S.clean.texture.mime}};
+  json tex = nullptr, materials = json::array();
+  for (const auto& m : S.clean.materials) {
+    json t = nullptr;
+    if (m.base_color.present())
+      t = {{"path", m.base_color.path}, {"embedded_bytes", m.base_color.bytes.size()}, {"mime", m.base_color.mime}};
+    if (tex.is_null()) tex = t;
+    materials.push_back({{"name", m.name}, {"base_color_texture", t}, {"udim", m.udim},
+                         {"factor", {m.factor[0], m.factor[1], m.factor[2], m.factor[3]}}});
+  }
   return {{"path", S.source_info.path},
           {"format", S.source_info.format},
           {"vertices", M.n_vertices()},
@@ -81,6 +87,7 @@ json meshJson(const PreparedSurface& S) {
           {"has_uv", S.clean.has_uv},
           {"has_vertex_colors", S.clean.has_color},
           {"base_color_texture", tex},
+          {"materials", materials},
           {"notes", S.source_info.notes}};
 }
 

@@ -429,7 +429,21 @@ py::object readArrays(const std::string& path, bool allow_external_files) {
       for (int c = 0; c < 4; ++c) C.mutable_at(i, c) = m.vertex_colors[i][c];
     d["vertex_colors"] = C;
   }
-  d["texture"] = m.base_color.path.empty() ? py::object(py::none()) : py::object(py::str(m.base_color.path));
+  py::object texture = py::none();
+  py::list materials;
+  for (const auto& mat : m.materials) {
+    if (texture.is_none() && !mat.base_color.path.empty()) texture = py::str(mat.base_color.path);
+    py::dict md;
+    md["name"] = mat.name;
+    md["texture"] = mat.base_color.path.empty() ? py::object(py::none()) : py::object(py::str(mat.base_color.path));
+    md["embedded"] = !mat.base_color.bytes.empty();
+    md["udim"] = mat.udim;
+    md["factor"] = py::make_tuple(mat.factor[0], mat.factor[1], mat.factor[2], mat.factor[3]);
+    materials.append(md);
+  }
+  d["texture"] = texture;
+  d["materials"] = materials;
+  d["face_material"] = m.face_material.empty() ? py::object(py::none()) : py::object(intArray(m.face_material));
   d["format"] = m.format;
   return ns(d);
 }
@@ -478,7 +492,8 @@ PYBIND11_MODULE(slitmap, m) {
   });
   m.def("read", &readArrays, py::arg("path"), py::arg("allow_external_files") = false,
         "Reads a mesh file (OBJ, PLY, OFF, STL, glTF, GLB) as slitmap reads it: V (n, 3) float64, F (m, 3) int32,\n"
-        "uv (m, 3, 2) per corner or None, vertex_colors (n, 4) float32 or None, texture (path) or None, format.");
+        "uv (m, 3, 2) per corner or None, vertex_colors (n, 4) float32 or None, texture (the first material's image path)\n"
+        "or None, materials [{name, texture, embedded, udim, factor}], face_material (m,) int32 or None, format.");
   m.def("map", &mapArrays, py::arg("V"), py::arg("F"), py::arg("outer") = py::none(), py::arg("inner") = py::none(),
         py::arg("domain") = "parallel", py::arg("weld") = 0.0, py::arg("solver") = "auto", py::arg("mesh") = "input",
         "The slit map of the triangle mesh (V, F). outer / inner: boundary loop indices of gamma_0 / gamma_1 (default\n"

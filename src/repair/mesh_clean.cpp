@@ -461,7 +461,8 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
   out.report = CleanReport();
   CleanReport& R = out.report;
   out.source_path = src.path;
-  out.texture = src.base_color;
+  out.materials = src.materials;
+  out.face_material = src.face_material;
   R.input_vertices = long(src.positions.size());
   R.input_faces = src.polygons_read;
   R.polygons_triangulated = src.polygons_triangulated;

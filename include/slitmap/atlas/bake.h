@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "slitmap/atlas/atlas_layout.h"
+#include "slitmap/atlas/texture_set.h"
 #include "slitmap/util/image.h"
 #include "slitmap/util/mesh.h"
 
@@ -55,25 +56,39 @@ class SurfaceEvaluator {
   virtual void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const = 0;
 };
 
-// Evaluates a mesh's own attributes: colour from its base-colour texture through its
-// source UVs (bilinear, REPEAT), else from vertex colours (sRGB-encoded, decoded to linear),
-// else a constant grey; smooth area-weighted vertex normals; the face normal as the detail
-// normal; the tangent frame from the atlas UV frame (per-vertex average of dP/dU and dP/dV,
-// Gram-Schmidt against the smooth normal).
+// Evaluates a mesh's own attributes: colour per face from its own material (the face's
+// origin names it, texture_set.h): its image through the face's source UVs (the material's
+// texture transform applied; REPEAT, or the face's UDIM tile clamped) at the level of detail
+// of the face's footprint (one atlas sample in source texels: the source UVs' Jacobian over
+// the atlas UVs, at `samples` samples per texel), times the material's factor; else the
+// vertex colours (sRGB-encoded, decoded to linear) times the factor; else the factor; a
+// constant grey for a mesh without materials or colours. Smooth area-weighted vertex normals;
+// the face normal as the detail normal; the tangent frame from the atlas UV frame (per-vertex
+// average of dP/dU and dP/dV, Gram-Schmidt against the smooth normal).
 class MeshEvaluator : public SurfaceEvaluator {
  public:
-  MeshEvaluator(const TriMesh& mesh, const AtlasLayout& layout, const Image* base_color_linear);
+  MeshEvaluator(const TriMesh& mesh, const AtlasLayout& layout, const TextureSet* textures, int samples_per_texel = 4);
   void evaluate(int face, const Eigen::Vector3f& bary, unsigned needs, SurfacePoint& out) const override;
   std::string colorSource() const { return color_source_; }
   const std::vector<Eigen::Vector3f>& vertexTangents() const { return tangent_; }
   const std::vector<Eigen::Vector3f>& vertexNormals() const { return normal_; }
 
  private:
-  const Image* texture_;
+  // Per face: its image (null: none) and the lookup's tile offset, wrap and level of detail.
+  struct FaceTexture {
+    const TextureImage* image = nullptr;
+    Eigen::Vector2f offset = Eigen::Vector2f::Zero();
+    bool clamp = false;
+    bool material = false;  // the face has a material (its factor applies)
+    float lod = 0;
+  };
   std::string color_source_;
-  bool use_texture_ = false;
   std::vector<std::array<int, 3>> face_vertices_;
-  std::vector<std::array<Eigen::Vector2f, 3>> face_uv_;
+  std::vector<std::array<Eigen::Vector2f, 3>> face_uv_;  // source UVs, transformed
+  std::vector<FaceTexture> face_texture_;
+  std::vector<Eigen::Vector4f> face_factor_;              // empty: no materials
+  int setFaceTexture(const TextureSet& textures, int origin, bool uv, const Eigen::Vector2d T[3], const AtlasLayout& layout,
+                     int samples, int f);
   std::vector<Eigen::Vector3f> normal_, tangent_, bitangent_, face_normal_, position_, color_;
 };
 

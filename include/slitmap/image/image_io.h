@@ -2,9 +2,12 @@
 // library stays free of OpenImageIO, whose shared libraries cost 0.36 s at process start).
 #pragma once
 
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "slitmap/atlas/texture_set.h"
 #include "slitmap/util/image.h"
 #include "slitmap/io/mesh_io.h"
 
@@ -14,6 +17,17 @@ namespace slitmap {
 // images are taken as sRGB-encoded (base-colour textures are), float images as linear.
 // Throws InputError ("<file>: <problem>") when it cannot be read.
 Image readColorTexture(const TextureRef& ref, const std::string& context);
+// Reads a colour texture into a mip pyramid (texture_set.h): 8-bit images kept sRGB-encoded,
+// 16-bit (sRGB-encoded) and float (linear) ones as linear float; flip_v reverses the rows
+// (sampling (s, t) reads the file at (s, 1 - t)). Same errors as readColorTexture.
+TextureImage readTextureImage(const TextureRef& ref, const std::string& context, bool flip_v = false);
+
+// The images a surface samples (imagesUsed): each file read once, UDIM tiles by their
+// numbers, the decoded total checked against --max-memory before the first is decoded. A
+// missing or unreadable image (a tile too) is an InputError naming its file.
+std::shared_ptr<const TextureSet> loadTextureSet(const std::vector<Material>& materials, const std::vector<int>& face_material,
+                                                 const std::vector<std::set<int>>& used, const std::string& context);
+
 // Reads any image as stored (no transfer function), for comparisons.
 Image readImageRaw(const std::string& path);
 

@@ -1,7 +1,8 @@
-// Mesh input: reads OBJ (+MTL base-colour texture reference), PLY (ASCII/binary, vertex
-// colours, extra elements and properties, faces stored as `tristrips`), OFF and STL through
-// OpenMesh's readers, and glTF 2.0 (.gltf/.glb) through tinygltf, into a triangle soup that
-// keeps every corner's source UV. Nothing is cleaned here: see mesh_clean.h.
+// Mesh input: reads OBJ (+ MTL materials), PLY (ASCII/binary, vertex colours, extra elements
+// and properties, faces stored as `tristrips`), OFF, STL and glTF 2.0 (.gltf/.glb, through
+// tinygltf) into a triangle soup that keeps every corner's source UV and every face's
+// material. One reader per format (src/io/read_*.cpp), chosen by extension from one table.
+// Nothing is cleaned here: see mesh_clean.h.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,12 +12,27 @@
 
 namespace slitmap {
 
-// Where the base-colour texture of a mesh comes from.
+// Where a base-colour image comes from.
 struct TextureRef {
   std::string path;                  // file on disk (OBJ map_Kd, glTF uri), resolved
   std::vector<unsigned char> bytes;  // encoded image bytes when embedded (GLB) or loaded
   std::string mime;                  // "image/png", "image/jpeg" when known
   bool present() const { return !path.empty() || !bytes.empty(); }
+};
+
+// A surface material as the file states it (docs/formats.md "Materials and textures").
+struct Material {
+  std::string name;
+  TextureRef base_color;  // its base-colour image, if any
+  // A set of UDIM tiles: base_color.path holds "<UDIM>" for the tile number 1001 + u + 10 v
+  // of the UV square [u, u+1] x [v, v+1] (u in 0..9) that a face's UVs lie in.
+  bool udim = false;
+  // Linear RGBA multiplying the image, or the vertex colours, or white (glTF
+  // baseColorFactor; OBJ Kd of a material without map_Kd on a file without vertex colours).
+  Eigen::Vector4f factor = Eigen::Vector4f::Ones();
+  // The image's texture transform on the UVs as read (slitmap's convention): uv' = transform
+  // (u, v, 1) (glTF KHR_texture_transform, OBJ map_Kd -o / -s).
+  Eigen::Matrix<float, 2, 3> transform = (Eigen::Matrix<float, 2, 3>() << 1, 0, 0, 0, 1, 0).finished();
 };
 
 // A triangle soup exactly as read (polygons fan-triangulated).
@@ -30,13 +46,17 @@ struct SourceMesh {
   std::vector<std::array<Eigen::Vector2f, 3>> corner_uv;
   // One RGBA colour in 0..1 per position, or empty.
   std::vector<Eigen::Vector4f> vertex_colors;
-  TextureRef base_color;
+  // The file's materials and, per triangle, the index of its material (-1: none); both empty
+  // for a file without materials.
+  std::vector<Material> materials;
+  std::vector<int> face_material;
   long polygons_read = 0;           // faces in the file (polygons or strip triangles)
   long polygons_triangulated = 0;   // faces with more than 3 corners
   std::vector<std::string> notes;   // reader remarks worth reporting
 };
 
-// Reads a mesh file. Throws InputError ("<path>: <problem>") for a missing file, a
+// Reads a mesh file (the readers are listed in meshFormats()). Throws InputError
+// ("<path>: <problem>") for a missing file, a
 // directory, an unknown extension, an empty or truncated file, NaN/infinite coordinates,
 // out-of-range indices, or a file without triangles.
 // References to other files (glTF buffers and images, mtllib, map_Kd) resolve only inside
@@ -55,6 +75,9 @@ SourceMesh readMesh(const std::string& path, const ReadOptions& opt = {});
 // triangle and one colour per position when given, finite UVs and colours. Throws
 // InputError "<name>: <problem>".
 void validateSourceMesh(const SourceMesh& mesh, const std::string& name);
+
+// The formats readMesh knows, by lower-case extension, in the order the errors list them.
+const std::vector<std::string>& meshFormats();
 
 // Lower-case extension without the dot ("obj"), or "" if none.
 std::string fileExtension(const std::string& path);

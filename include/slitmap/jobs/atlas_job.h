@@ -39,10 +39,10 @@ struct AtlasResult {
   AssetMesh asset;                 // the user's asset with the atlas: what is baked and written
   BakeOutput bake;
   std::string color_source;
-  std::string texture_used;        // the base-colour image sampled, if any
+  std::string texture_used;        // the base-colour images sampled (comma-separated), if any
   std::vector<std::string> files;  // written, in order
   std::vector<Eigen::Vector3f> vertex_normals, vertex_tangents;  // the frame of the normal bake (per asset vertex)
-  Image texture;                   // the source base colour (linear), if one was sampled
+  std::shared_ptr<const TextureSet> textures;  // the source images sampled (kept for bakes of derived surfaces)
   double efficiency_without_cuts = 0;  // --cuts: the layout before any seam
   std::vector<SeamTrial> seam_trials;  // --cuts: in the order tried
 };

@@ -48,7 +48,9 @@ struct CleanMesh {
   TriMesh mesh;                // the chosen component; halfedge texcoords = source UVs; origins (util/mesh.h)
   bool has_uv = false;         // mesh.has_halfedge_texcoords2D()
   bool has_color = false;      // mesh.has_vertex_colors()
-  TextureRef texture;          // base-colour texture of the source
+  // The source's materials and, per source triangle (a face's origin), its material.
+  std::vector<Material> materials;
+  std::vector<int> face_material;
   std::string source_path;
   // Per source position, the position it was welded into (itself if none): the vertex
   // origin (util/mesh.h) of every input corner.
