@@ -152,7 +152,7 @@ target_link_libraries(slitmap_core INTERFACE slitmap_jobs)
 # ---- Image module (OpenImageIO, glTF, the atlas/export jobs): loaded by the CLI only for
 # atlas, diff, export and run ----
 add_library(slitmap_image SHARED src/image/image_io.cpp src/gltf/gltf_export.cpp src/jobs/atlas_job.cpp
-  src/jobs/export_job.cpp)
+  src/jobs/export_job.cpp src/jobs/textured_scan_job.cpp)
 target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
                                     PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})

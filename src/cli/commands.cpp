@@ -157,7 +157,8 @@ int cmdGenerate(const std::vector<std::string>& argv) {
     std::printf("usage: slitmap generate KIND -o FILE.obj [--faces N] [--h H] [--seed S]\n\n"
                 "KIND: face (bumpy face-like shell, 4 loops, UVs), planar3 (disk with 3 holes),\n"
                 "annulus, eccentric (disk minus an off-centre disk), cylinder, sphere, torus,\n"
-                "sheet (bumpy sheet with 8 boundary loops, for benchmarks)\n");
+                "sheet (bumpy sheet with 8 boundary loops, for benchmarks), scan (a textured scan with\n"
+                "UDIM tiles: slitmap generate scan --help)\n");
     return a.help() ? 0 : 2;
   }
   const std::string kind = a.positional()[0];

@@ -24,6 +24,7 @@
 #include "slitmap/util/error.h"
 #include "slitmap/image/image_io.h"
 #include "slitmap/jobs/report.h"
+#include "slitmap/jobs/textured_scan_job.h"
 
 using namespace slitmap;
 using slitmap::cli::Args;
@@ -307,6 +308,28 @@ int cmdDiff(const std::vector<std::string>& argv) {
   return double(c.pixels_over) > max_fraction * double(c.pixels) ? 1 : 0;
 }
 
+int cmdGenerateScan(const std::vector<std::string>& argv) {
+  Args a("generate", argv, {"-o", "--output", "--faces", "--tiles", "--tile-size", "--threads"}, {});
+  if (a.help() || a.positional().size() != 1 || a.positional()[0] != "scan") {
+    std::printf("usage: slitmap generate scan -o FILE.obj [--faces N] [--tiles T] [--tile-size S]\n\n"
+                "A photogrammetry-style textured scan (a bumpy height field, one boundary loop) written the\n"
+                "way Meshroom writes its exports: FILE.obj, FILE.mtl with one material per UDIM tile\n"
+                "(TextureAtlas_1001 ...) and texture_1001.png ... beside it (T tiles of S x S, default 4 of\n"
+                "1024; T up to 10 in a row, or a square number), the colour an analytic function of the\n"
+                "point (io/generate.h scanColor), for tests and benchmarks.\n");
+    return a.help() ? 0 : 2;
+  }
+  const std::string out = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (out.empty()) throw InputError("generate: -o FILE.obj is required");
+  if (fileExtension(out) != "obj") throw InputError(fileMessage(out, "generate writes OBJ: the output must end in .obj"));
+  checkOutputPath(out);
+  const TexturedScanFiles f = writeTexturedScan(out, a.getLong("--faces", 200000), int(a.getLong("--tiles", 4)),
+                                                int(a.getLong("--tile-size", 1024)), int(a.getLong("--threads", 2)));
+  std::printf("%s: %ld vertices, %ld triangles, %d tiles of %dx%d\n", out.c_str(), f.vertices, f.triangles, f.tiles,
+              f.tile_size, f.tile_size);
+  return 0;
+}
+
 }  // namespace
 
 extern "C" int slitmap_image_command(const char* command, int argc, const char* const* argv) {
@@ -318,6 +341,7 @@ extern "C" int slitmap_image_command(const char* command, int argc, const char* 
     if (cmd == "export") return cmdExport(args);
     if (cmd == "run") return cmdRun(args);
     if (cmd == "cage") return slitmap::cli::cmdCage(args);
+    if (cmd == "generate") return cmdGenerateScan(args);
     std::fprintf(stderr, "slitmap: unknown image command '%s'\n", command);
     return 2;
   });

@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   return slitmap::cli::runReportingErrors([&]() -> int {
     if (cmd == "info") return slitmap::cli::cmdInfo(args);
     if (cmd == "map") return slitmap::cli::cmdMap(args);
+    if (cmd == "generate" && !args.empty() && args[0] == "scan") return runImageCommand(cmd, args);  // writes PNG tiles
     if (cmd == "generate") return slitmap::cli::cmdGenerate(args);
     if (cmd == "quad") return slitmap::cli::cmdQuad(args);
     if (cmd == "atlas" || cmd == "diff" || cmd == "export" || cmd == "run" || cmd == "cage") return runImageCommand(cmd, args);

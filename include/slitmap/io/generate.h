@@ -50,12 +50,36 @@ SourceMesh makeFaceShell(long faces, unsigned seed = 7);
 // The planar sample: a disk of radius 1 with three circular holes.
 SourceMesh makePlanarThreeHoles(double h);
 
+// A photogrammetry-style textured scan: a bumpy height field over the unit square (a disk, one
+// boundary loop) of about `faces` triangles on a regular grid, its texture split into `tiles`
+// UDIM tiles the way Meshroom writes them: tile k covers a cell of a tx x ty grid of the square
+// (tx = tiles up to 10, else sqrt(tiles), which must then be a whole number), the faces of a
+// cell have their UVs in the tile's square [u, u+1] x [v, v+1] (tile 1001 + u + 10 v) and the
+// material "TextureAtlas_<tile>" with map_Kd "texture_<tile>.png". Grid lines run along the
+// cell edges, so no face crosses a tile. The colour is analytic (scanColor of the point's
+// position on the square), so tests and benchmarks know it at every surface point.
+struct TexturedScan {
+  SourceMesh mesh;   // positions, triangles, corner UVs, materials (relative file names), face_material
+  int tiles_x = 1, tiles_y = 1;
+};
+TexturedScan makeTexturedScan(long faces, int tiles);
+// The analytic colour (linear RGB) at the point (x, y) of the unit square.
+Eigen::Vector3f scanColor(double x, double y);
+// The point of the unit square a tile texel centre shows: tile k (0-based cell index), pixel
+// (px, py) of a size x size image (row 0 at the top).
+Eigen::Vector2d scanTilePoint(const TexturedScan& scan, int k, int px, int py, int size);
+// The height field's point over (x, y) of the square.
+Eigen::Vector3d scanSurfacePoint(double x, double y);
+
 // Benchmark surface: a bumpy disk-like sheet with 7 holes (8 boundary loops) of about
 // `faces` triangles (built coarse, then midpoint-subdivided).
 SourceMesh makeBenchmarkSheet(long faces, unsigned seed = 3);
 
 // Writes a SourceMesh as OBJ (with vt when it has UVs, and `mtllib`/`usemtl` when
 // mtl_name is given), atomically, with 17 significant digits.
+// An MTL file with each material's Kd (its factor) and map_Kd (its base colour path as given).
+void writeSourceMtl(const std::string& path, const std::vector<Material>& materials);
+// OBJ of a source mesh; with face_material, a usemtl line wherever the material changes.
 void writeSourceObj(const std::string& path, const SourceMesh& mesh, const std::string& mtl_file = "",
                     const std::string& material = "");
 
