@@ -222,6 +222,10 @@ add_executable(slitmap_bench_layout tools/bench_layout.cpp src/cli/single_thread
 target_link_libraries(slitmap_bench_layout PRIVATE slitmap_image)
 target_compile_options(slitmap_bench_layout PRIVATE ${SLITMAP_WARNINGS})
 
+add_executable(slitmap_bench_textures tools/bench_textures.cpp)
+target_link_libraries(slitmap_bench_textures PRIVATE slitmap_image OpenImageIO::OpenImageIO)
+target_compile_options(slitmap_bench_textures PRIVATE ${SLITMAP_WARNINGS})
+
 add_executable(slitmap_bench_atlas tools/bench_atlas.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench_atlas PRIVATE slitmap_image)
 target_compile_options(slitmap_bench_atlas PRIVATE ${SLITMAP_WARNINGS})

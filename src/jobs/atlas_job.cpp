@@ -100,13 +100,17 @@ std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const 
 
 }  // namespace
 
+// An output folder, with or without a trailing slash, is made with its missing parents when
+// the files are written (as mkdir -p would); here only what would make that fail is refused.
 void checkAtlasOutput(const std::string& out_dir) {
   std::error_code ec;
   if (out_dir.empty()) throw InputError("atlas: -o OUT_DIR is required");
-  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
-    throw InputError(fileMessage(out_dir, "output exists and is not a folder"));
-  if (!fs::exists(fs::absolute(out_dir).parent_path(), ec))
-    throw InputError(fileMessage(out_dir, "parent folder does not exist"));
+  fs::path p(out_dir);
+  while (p.has_relative_path() && p.filename().empty()) p = p.parent_path();  // "out/scan/" -> "out/scan"
+  if (fs::exists(p, ec) && !fs::is_directory(p, ec)) throw InputError(fileMessage(out_dir, "output exists and is not a folder"));
+  fs::path up = fs::absolute(p).parent_path();
+  while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+  if (!fs::is_directory(up, ec)) throw InputError(fileMessage(out_dir, up.string() + " is not a folder"));
 }
 
 AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
