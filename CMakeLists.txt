@@ -127,7 +127,8 @@ if(SLITMAP_HAVE_CHOLMOD)
 endif()
 
 slitmap_stage(atlas src/atlas/uv_stretch.cpp src/atlas/even_layout.cpp src/atlas/layout_coarsen.cpp src/atlas/loop_choice.cpp src/atlas/fold_untangle.cpp
-  src/atlas/atlas_layout.cpp src/atlas/input_faces.cpp src/atlas/asset_mesh.cpp src/atlas/texture_set.cpp src/atlas/bake.cpp)
+  src/atlas/atlas_layout.cpp src/atlas/input_faces.cpp src/atlas/asset_mesh.cpp src/atlas/texture_set.cpp src/atlas/part_packing.cpp
+  src/atlas/bake.cpp)
 target_link_libraries(slitmap_atlas PUBLIC slitmap_map)
 
 slitmap_stage(quad src/quad/adaptive_grid.cpp src/quad/lattice_surface.cpp src/quad/grid_spacing.cpp src/quad/quad_mesh.cpp src/quad/quad_remesh.cpp src/quad/pole_cap.cpp
@@ -152,7 +153,7 @@ target_link_libraries(slitmap_core INTERFACE slitmap_jobs)
 # ---- Image module (OpenImageIO, glTF, the atlas/export jobs): loaded by the CLI only for
 # atlas, diff, export and run ----
 add_library(slitmap_image SHARED src/image/image_io.cpp src/gltf/gltf_export.cpp src/jobs/atlas_job.cpp
-  src/jobs/export_job.cpp src/jobs/textured_scan_job.cpp)
+  src/jobs/export_job.cpp src/jobs/atlas_parts.cpp src/jobs/textured_scan_job.cpp)
 target_link_libraries(slitmap_image PUBLIC slitmap_core OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
                                     PRIVATE TinyGLTF::TinyGLTF)
 target_compile_options(slitmap_image PRIVATE ${SLITMAP_WARNINGS})
@@ -204,7 +205,8 @@ target_link_libraries(slitmap PRIVATE slitmap_core ${CMAKE_DL_LIBS})
 add_dependencies(slitmap slitmap_image_cli)
 target_compile_options(slitmap PRIVATE ${SLITMAP_WARNINGS})
 
-# ---- Benchmark and sample generator ----
+# ---- Benchmarks (not in the sanitizer build: nothing there runs them) and sample generator ----
+if(NOT SLITMAP_FUZZ)
 add_executable(slitmap_bench tools/bench_map.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench PRIVATE slitmap_core)
 target_compile_options(slitmap_bench PRIVATE ${SLITMAP_WARNINGS})
@@ -229,6 +231,8 @@ target_compile_options(slitmap_bench_textures PRIVATE ${SLITMAP_WARNINGS})
 add_executable(slitmap_bench_atlas tools/bench_atlas.cpp src/cli/single_thread_env.cpp)
 target_link_libraries(slitmap_bench_atlas PRIVATE slitmap_image)
 target_compile_options(slitmap_bench_atlas PRIVATE ${SLITMAP_WARNINGS})
+
+endif()
 
 add_executable(slitmap_samples tools/make_samples.cpp)
 target_link_libraries(slitmap_samples PRIVATE slitmap_core OpenImageIO::OpenImageIO)

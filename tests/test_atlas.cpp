@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "map_fixture.h"
 #include "slitmap/jobs/atlas_job.h"
@@ -429,6 +430,48 @@ TEST(Export, RendersTexturedInThreeJs) {
   EXPECT_LT(frac, 0.60);
   EXPECT_GT(mean, 0.2);   // lit, not black
   EXPECT_GT(sd, 0.04);    // the grid of the texture, not a flat colour
+}
+
+TEST(Atlas, SplitVerticesSitOnTheirEdgesAndTheAssetHasTheInputsFaces) {
+  // The sample's boundary edges are split for the map (Delaunay repair); the layout puts each
+  // split vertex on the middle of its edge (where that folds nothing), so the asset merges
+  // the halves back: it has exactly the input's faces, in the input's order, flip-free, each
+  // from the input triangle it says, and every merged face covers exactly its halves' texels.
+  AtlasRequest req;
+  req.map.input = sample("face_shell.obj");
+  req.layout.size = 256;
+  req.bake.bakes = {"checker"};
+  Progress p(true);
+  const AtlasResult r = computeAtlas(req, p);
+  const TriMesh& M = r.map.surface.clean.mesh;
+  const auto& splits = r.map.surface.topology.splits;
+  ASSERT_GT(splits.size(), 50u);
+  long on_edge = 0;
+  for (const auto& sp : splits) {
+    const VertexHandle m(sp.vertex), a(sp.a), b(sp.b);
+    if (!M.find_halfedge(m, a).is_valid() || !M.find_halfedge(m, b).is_valid()) continue;  // split again
+    // a and b relative to m, each in a face beside its half-edge (chart differences)
+    HalfedgeHandle ha = M.find_halfedge(a, m), hb = M.find_halfedge(m, b);  // a -> m, m -> b
+    if (M.is_boundary(ha) || M.is_boundary(hb)) continue;
+    const Eigen::Vector2d um_a = r.layout.uv_exact[size_t(ha.idx())], ua = r.layout.uv_exact[size_t(M.prev_halfedge_handle(ha).idx())];
+    const Eigen::Vector2d ub = r.layout.uv_exact[size_t(hb.idx())], um_b = r.layout.uv_exact[size_t(M.prev_halfedge_handle(hb).idx())];
+    const Eigen::Vector2d mid = 0.5 * ((ua - um_a) + (ub - um_b));  // a and b relative to m: opposite when m is their middle
+    if (mid.norm() <= 1e-12) ++on_edge;
+  }
+  std::printf("%zu splits, %ld of the single ones on the middle of their edge; asset %zu faces of %zu\n", splits.size(), on_edge,
+              r.asset.mesh.n_faces(), r.asset.face_map.size());
+  EXPECT_GE(double(on_edge), 0.85 * double(splits.size()));  // the rest: split again, or put back where a snap would fold
+  EXPECT_EQ(r.asset.layout.unsplit.flipped_after, 0);
+  const SourceMesh in = readMesh(sample("face_shell.obj"));
+  ASSERT_EQ(r.asset.mesh.n_faces(), in.triangles.size());
+  for (size_t f = 0; f < r.asset.face_map.size(); ++f) ASSERT_EQ(r.asset.face_map[f], int(f));  // the input's order, every face once
+  EXPECT_EQ(r.asset.layout.stretch.flipped, 0);
+  // Each asset face at the input triangle's corners (welded exactly: the same positions).
+  for (auto f : r.asset.mesh.faces()) {
+    std::set<int> want(in.triangles[size_t(f.idx())].begin(), in.triangles[size_t(f.idx())].end()), got;
+    for (auto v : r.asset.mesh.fv_range(f)) got.insert(r.asset.vertex_map[size_t(v.idx())]);
+    ASSERT_EQ(got, want) << f.idx();
+  }
 }
 
 TEST(Atlas, TransferThroughTheDomainMatchesTheDirectBake) {

@@ -59,6 +59,7 @@ AtlasRequest request(const std::string& mesh, const std::string& out, LayoutKind
   req.layout.slit_gap_px = 0;
   req.layout.layout = kind;
   req.bake.bakes = parseBakeList("checker");
+  req.all_parts = false;  // the layout of one chart (multi-part assets: test_materials.cpp, Parts.*)
   return req;
 }
 

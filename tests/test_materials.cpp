@@ -321,3 +321,113 @@ TEST(Materials, CorpusScanSplitIntoMaterialsTilesAndPrimitivesBakesEachFromItsOw
   for (const auto& c : cases) EXPECT_GE(c.psnr, cases[0].psnr - 1.0) << c.name;
   EXPECT_GE(cases[0].psnr, 40.0);
 }
+
+TEST(Parts, EveryPartOfAMultiPartAssetInOneAtlas) {
+  // Two parts side by side (the banana and, 0.3 to its right, a copy with the inverted image):
+  // both are mapped, packed into one atlas at one texel density, every face of both in the
+  // asset, each baked from its own image; and a 5-face fragment is dropped and listed.
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  auto dir = tempDir("parts");
+  SourceMesh a = readMesh(corpus("ycb_banana/textured_simple_reoriented.obj"));
+  const Image tex = shrink(readColorTexture(a.materials.at(0).base_color, "test"), 4);
+  writeImage((dir / "t0.png").string(), tex, ImageEncoding::Png8Srgb);
+  const Image t0 = readColorTexture({(dir / "t0.png").string(), {}, ""}, "test");
+  writeImage((dir / "t1.png").string(), transformed(t0, 1), ImageEncoding::Png8Srgb);
+  std::vector<Image> images = {t0, readColorTexture({(dir / "t1.png").string(), {}, ""}, "test")};
+  SourceMesh two = a;
+  const size_t n = a.triangles.size(), nv = a.positions.size();
+  two.face_material.assign(n, 0);
+  for (size_t v = 0; v < nv; ++v) two.positions.push_back(a.positions[v] + Eigen::Vector3d(0.3, 0, 0));
+  for (size_t t = 0; t < n; ++t) {
+    two.triangles.push_back({a.triangles[t][0] + int(nv), a.triangles[t][1] + int(nv), a.triangles[t][2] + int(nv)});
+    two.corner_uv.push_back(a.corner_uv[t]);
+    two.face_material.push_back(1);
+  }
+  // a fragment: a little fan of 5 faces far away
+  const int base = int(two.positions.size());
+  two.positions.push_back(Eigen::Vector3d(5, 5, 5));
+  for (int k = 0; k < 5; ++k) {
+    const double a0 = 2 * M_PI * k / 5;
+    two.positions.push_back(Eigen::Vector3d(5 + 0.001 * std::cos(a0), 5 + 0.001 * std::sin(a0), 5));
+  }
+  for (int k = 0; k < 5; ++k) {
+    two.triangles.push_back({base, base + 1 + k, base + 1 + (k + 1) % 5});
+    two.corner_uv.push_back({Eigen::Vector2f(0.5f, 0.5f), Eigen::Vector2f(0.5f, 0.5f), Eigen::Vector2f(0.5f, 0.5f)});
+    two.face_material.push_back(0);
+  }
+  writeObj((dir / "two.obj").string(), two, {material("m0", "t0.png"), material("m1", "t1.png")}, "two.mtl");
+  const AtlasResult r = bake((dir / "two.obj").string(), (dir / "a").string());
+  ASSERT_EQ(r.parts.size(), 2u);
+  EXPECT_EQ(r.asset.mesh.n_faces(), 2 * n);  // every face of both parts (the banana is closed: no edit adds one)
+  const auto report = atlasReport(r, Progress(true));
+  EXPECT_EQ(report["atlas"]["parts"]["dropped"].size(), 1u) << report["atlas"]["parts"].dump();
+  EXPECT_EQ(report["atlas"]["parts"]["dropped_faces"].get<long>(), 5);
+  // Each part in its own rectangle, at one density (area-weighted median per part within 1.25x).
+  const double d0 = r.parts[0].texel_density, d1 = r.parts[1].texel_density;
+  std::printf("parts: %d x %d at (%d, %d) and %d x %d at (%d, %d); density %.4g vs %.4g; atlas efficiency %.3f\n", r.parts[0].rect.w,
+              r.parts[0].rect.h, r.parts[0].rect.x, r.parts[0].rect.y, r.parts[1].rect.w, r.parts[1].rect.h, r.parts[1].rect.x,
+              r.parts[1].rect.y, d0, d1, r.asset.layout.stretch.efficiency);
+  EXPECT_LE(std::max(d0, d1) / std::min(d0, d1), 1.25);
+  EXPECT_EQ(r.asset.layout.stretch.flipped, 0);
+  for (const auto& uv : r.asset.layout.uv) {
+    EXPECT_GE(uv.x(), 0.0);
+    EXPECT_LE(uv.x(), 1.0);
+  }
+  // Colour: each part from its own image, >= 40 dB away from the parts' borders.
+  const double psnr = psnrOf(r, (dir / "a" / "color.png").string(),
+                             [&](int t, const Eigen::Vector3d&, const Eigen::Vector2d& st) {
+                               float c[3];
+                               sampleBilinear(images[size_t(t) < n ? 0 : 1], st.x(), st.y(), Wrap::Repeat, Wrap::Repeat, c);
+                               return Eigen::Vector3f(c[0], c[1], c[2]);
+                             });
+  std::printf("two parts: colour round trip %.2f dB\n", psnr);
+  EXPECT_GE(psnr, 40.0);
+  // --component 1: the copy alone, the other part listed as not asked for.
+  AtlasRequest one;
+  one.map.input = (dir / "two.obj").string();
+  one.map.clean.component = 1;
+  one.layout.size = 256;
+  one.bake.bakes = {"checker"};
+  Progress p(true);
+  const AtlasResult c = computeAtlas(one, p);
+  EXPECT_TRUE(c.parts.empty());
+  EXPECT_EQ(c.asset.mesh.n_faces(), n);
+}
+
+TEST(Parts, CorpusCharacterAndRangeScanKeepEveryPart) {
+  // ogre: 44 components (eyes, teeth, nails); lato000: a range scan with fragments. Every
+  // component the rule keeps is in the atlas (face counts against the input's components),
+  // the others listed; the GLB of every part passes the validator.
+  if (!haveCorpus()) GTEST_SKIP() << "../shared/meshes not found: corpus tests skipped";
+  auto dir = tempDir("parts_corpus");
+  for (const char* f : {"ogre.obj", "meshlab_rangemap_lato000.ply"}) {
+    const AtlasResult r = bake(corpus(f), (dir / (std::string(f) + "_a")).string(), 1024);
+    const CleanReport& C = r.map.surface.clean.report;
+    const PartRule rule;
+    long want_parts = 0, want_dropped = 0;
+    for (size_t k = 0; k < C.components.size(); ++k) (k == 0 || isPart(C, k, rule) ? want_parts : want_dropped) += 1;
+    const auto j = atlasReport(r, Progress(true));
+    const auto& parts = j["atlas"]["parts"];
+    std::printf("%s: %zu components, %zu parts mapped, %zu dropped (%ld faces, %.4f of the area); atlas %dx%d efficiency %.3f\n", f,
+                C.components.size(), parts["mapped"].size(), parts["dropped"].size(), parts["dropped_faces"].get<long>(),
+                parts["dropped_area_share"].get<double>(), r.asset.layout.width, r.asset.layout.height,
+                r.asset.layout.stretch.efficiency);
+    EXPECT_EQ(long(parts["mapped"].size()), want_parts) << f;
+    EXPECT_EQ(long(parts["dropped"].size()), want_dropped) << f;
+    // Each part's faces: its component's, plus what its own edits added (splits kept).
+    long faces = 0;
+    for (size_t k = 0; k < r.parts.size(); ++k) {
+      EXPECT_GE(r.parts[k].faces, C.components[size_t(r.parts[k].component)].faces) << f << " part " << k;
+      faces += r.parts[k].faces;
+    }
+    EXPECT_EQ(long(r.asset.mesh.n_faces()), faces) << f;
+    EXPECT_EQ(r.asset.layout.stretch.flipped, 0) << f;
+    if (std::string(f) != "ogre.obj") continue;  // (lato000's even layout alone takes 18 s: one GLB is enough)
+    const std::string glb = (dir / (std::string(f) + ".glb")).string();
+    ASSERT_EQ(runCli("export " + corpus(f) + " -o " + glb + " --size 1024 --quiet").exit_code, 0) << f;
+    const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/validate.mjs " + glb + " > " + glb + ".v 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << readBytes(glb + ".v");
+    EXPECT_NE(readBytes(glb + ".v").find("\"errors\":0"), std::string::npos) << readBytes(glb + ".v");
+    EXPECT_EQ(long(readMesh(glb).triangles.size()), faces) << f;
+  }
+}

@@ -71,7 +71,7 @@ int lookups(const std::string& image, long n) {
   const TextureImage T = readTextureImage({image, {}, ""}, "bench");
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> U(0, 1);
-  std::vector<float> s(size_t(n)), t(size_t(n));
+  std::vector<float> s(static_cast<size_t>(n)), t(static_cast<size_t>(n));
   for (long i = 0; i < n; ++i) s[size_t(i)] = U(rng), t[size_t(i)] = U(rng);
   const double footprint = 4.0 / T.width();  // a 4x minification: lod 2
   double sum = 0;

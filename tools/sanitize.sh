@@ -15,4 +15,12 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0:dete
 cmake --build build-fuzz -j2
 export LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-fuzz --output-on-failure -j2 "$@"
+# The corpus-scale tests re-run code the other tests already cover on large scans; under ASan
+# + UBSan (5-8x slower) they took 40-520 s each and over half of the suite's time (issue 30's
+# CI budget). They run in the Release suite (tools/test.sh); here they are left out unless
+# SLITMAP_SANITIZE_ALL=1.
+heavy='Displacement\.CorpusScans|Quad\.CrowdedScans|Quad\.CorpusScans|Atlas\.CorpusTexturedScans|EvenLayout\.CorpusScans'
+heavy+='|Export\.CorpusGlbs|Export\.ClosedAndDiskModels|Materials\.CorpusScan'
+exclude=()
+[ "${SLITMAP_SANITIZE_ALL:-0}" = 1 ] || exclude=(-E "$heavy")
+ctest --test-dir build-fuzz --output-on-failure -j2 "${exclude[@]}" "$@"

@@ -36,7 +36,7 @@ const std::set<std::string> kAtlasValues = {"-o", "--output", "--size", "--bake"
                                             "--slit-gap", "--json", "--aspect", "--depth", "--weld", "--component",
                                             "--puncture", "--cut", "--cuts", "--ordering", "--solver", "--texture", "--threads", "--surface",
                                             "--quads", "--level", "--layout", "--layout-coarse", "--layout-iterations", "--max-faces",
-                                            "--max-memory"};
+                                            "--max-memory", "--min-part"};
 // export and run also take the displacement mode of their limit surface.
 std::set<std::string> withDisplacementMode() {
   std::set<std::string> v = kAtlasValues;
@@ -92,10 +92,13 @@ void readAtlasFlags(const Args& a, AtlasRequest& req, const std::string& default
   req.texture_flip_v = a.has("--texture-flip-v");
   req.bake.threads = a.getInt("--threads", 2);
   if (req.bake.threads < 1 || req.bake.threads > 256) throw InputError("--threads must be between 1 and 256");
+  req.parts.min_share = a.getDouble("--min-part", req.parts.min_share);
+  if (!(req.parts.min_share >= 0 && req.parts.min_share <= 1)) throw InputError("--min-part must be between 0 and 1");
+  req.parts.keep_fragments = a.has("--keep-fragments");
 }
 
 int cmdAtlas(const std::vector<std::string>& argv) {
-  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--pot", "--allow-external-files"});
+  Args a("atlas", argv, kAtlasValues, {"--quiet", "--texture-flip-v", "--pot", "--allow-external-files", "--keep-fragments"});
   if (a.help()) {
     std::printf(
         "usage: slitmap atlas MESH -o OUT_DIR [options]\n\n"
@@ -107,6 +110,10 @@ int cmdAtlas(const std::vector<std::string>& argv) {
         "                  triangulation of the domain with about N faces, then read off and\n"
         "                  relaxed locally (default 50000; 0: solve on the mesh itself, slower)\n"
         "  --layout-iterations N  iterations at most on the final metric (default 60)\n"
+        "  --min-part F    every connected component with at least this share of the surface area\n"
+        "                  or of the faces (and 32 faces) is a part, mapped and packed into the one\n"
+        "                  atlas (default 0.001); smaller ones are dropped and listed in the report.\n"
+        "                  --keep-fragments keeps every component; --component K maps only K\n"
         "  --cuts N        up to N seams, each from the vertex farthest from the boundary to the\n"
         "                  boundary, kept while each raises the texture efficiency by > 1%%\n"
         "                  (default 0; for closed limbs, fingers, ears; not with quads/cages)\n"
@@ -146,7 +153,7 @@ int cmdAtlas(const std::vector<std::string>& argv) {
 }
 
 int cmdExport(const std::vector<std::string>& argv) {
-  Args a("export", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displaced"});
+  Args a("export", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displaced", "--keep-fragments"});
   if (a.help()) {
     std::printf(
         "usage: slitmap export MESH -o MODEL.glb|MODEL.gltf [options]\n\n"
@@ -191,7 +198,7 @@ int cmdExport(const std::vector<std::string>& argv) {
 }
 
 int cmdRun(const std::vector<std::string>& argv) {
-  Args a("run", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displacement"});
+  Args a("run", argv, withDisplacementMode(), {"--quiet", "--texture-flip-v", "--npot", "--allow-external-files", "--displacement", "--keep-fragments"});
   if (a.help()) {
     std::printf(
         "usage: slitmap run MESH -o OUT_DIR [options]\n\n"

@@ -75,9 +75,10 @@ void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, Atl
 
 // What the colour bake samples: --texture (or the Python module's array) for every face, or
 // the images of the surface's own materials (each face its own), or only the materials'
-// factors. Null when there is nothing but vertex colours or grey.
-std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const PreparedSurface& S, std::string& used) {
-  const CleanMesh& C = S.clean;
+// factors. Null when there is nothing but vertex colours or grey. `surfaces`: every part.
+std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const std::vector<const PreparedSurface*>& surfaces,
+                                                 std::string& used) {
+  const CleanMesh& C = surfaces.front()->clean;
   if (req.texture_image) {
     used = "array";
     return std::make_shared<const TextureSet>(TextureSet::single(TextureImage::fromLinear(*req.texture_image)));
@@ -88,7 +89,11 @@ std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const 
   }
   if (C.materials.empty()) return nullptr;
   std::vector<std::set<int>> images(C.materials.size());
-  if (C.has_uv) images = imagesUsed(C.mesh, S.topology.poles, C.materials, C.face_material);
+  for (const PreparedSurface* S : surfaces)
+    if (S->clean.has_uv) {
+      const auto part = imagesUsed(S->clean.mesh, S->topology.poles, C.materials, C.face_material);
+      for (size_t m = 0; m < part.size(); ++m) images[m].insert(part[m].begin(), part[m].end());
+    }
   auto set = loadTextureSet(C.materials, C.face_material, images, req.map.input);
   for (size_t m = 0; m < images.size(); ++m)
     if (!images[m].empty()) {
@@ -99,6 +104,34 @@ std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const 
 }
 
 }  // namespace
+
+// Map, layout (with the --outer auto revert and --cuts seams) and the asset of one prepared
+// part (R.map.surface).
+void layOutPart(const AtlasRequest& req, MapRequest& mreq, const AtlasOptions& layout, Progress& progress, AtlasResult& R) {
+  mapSurface(mreq, progress, R.map);
+  const TriMesh& M = R.map.surface.clean.mesh;
+  progress.begin("layout");
+  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, layout);
+  // --outer auto: a probe can mispredict; a chosen pair whose layout falls below the first
+  // pair's probe is replaced by the first pair (the default), mapped and laid out again.
+  const auto& trials = R.map.loop_choice.trials;
+  if (!trials.empty() && (R.map.map.outer != trials[0].outer || R.map.map.inner != trials[0].inner) &&
+      R.layout.stretch.efficiency < trials[0].efficiency) {
+    MapRequest first = mreq;
+    first.choose_loops = false;
+    first.map.outer = trials[0].outer;
+    first.map.inner = trials[0].inner;
+    const LoopChoice choice = R.map.loop_choice;
+    mapSurface(first, progress, R.map);
+    R.map.loop_choice = choice;
+    R.map.loop_choice_reverted = true;
+    progress.begin("layout");
+    R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, layout);
+  }
+  if (req.auto_cuts > 0 && layout.layout == LayoutKind::Even) addSeams(req, mreq, progress, R);
+  // The user's asset: every input face back (the punctures' fans), in the input's order.
+  R.asset = buildAssetMesh(R.map.surface.clean.mesh, R.layout, R.map.surface.topology.poles);  // with the seams kept
+}
 
 // An output folder, with or without a trailing slash, is made with its missing parents when
 // the files are written (as mkdir -p would); here only what would make that fail is refused.
@@ -129,44 +162,40 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   mreq.probe_layout.square = req.layout.square;
   mreq.probe_layout.power_of_two = req.layout.power_of_two;
   mreq.choose_loops = mreq.choose_loops && req.layout.layout == LayoutKind::Even;
-  R.map = runSlitMap(mreq, progress);
-  const TriMesh& M = R.map.surface.clean.mesh;
-  const double faces = double(M.n_faces());
+  // Every part of the asset (PartRule), unless --component asks for one.
+  std::vector<PartFailure> failed;
+  std::vector<PreparedSurface> surfaces;
+  if (mreq.clean.component < 0 && req.all_parts) {
+    surfaces = prepareParts(mreq, req.parts, progress, failed);
+  } else {
+    surfaces.emplace_back();
+    prepareSurface(mreq.input, mreq.clean, mreq.topology, progress, surfaces[0], mreq.read, mreq.source.get());
+  }
+  double faces = 0;
+  for (const auto& S : surfaces) faces += double(S.clean.mesh.n_faces());
   checkMemory(req.map.input,
               std::string(req.layout.layout == LayoutKind::Even ? "the even layout" : "the atlas") + " of " +
-                  std::to_string(M.n_faces()) + " faces at size " + std::to_string(req.layout.size),
+                  std::to_string(long(faces)) + " faces at size " + std::to_string(req.layout.size),
               (req.layout.layout == LayoutKind::Even ? estimateEvenLayoutBytes(faces) : estimateMapBytes(faces)) +
                   estimateAtlasImageBytes(texels, int(req.bake.bakes.size())));
 
-  // The source images are needed only by the colour bake (and its errors come before any file).
+  // The source images are needed only by the colour bake (and its errors come before the map).
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
-  if ((!req.texture.empty() || req.texture_image) && !R.map.surface.clean.has_uv)
+  if ((!req.texture.empty() || req.texture_image) && !surfaces[0].clean.has_uv)
     throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
   if (want_color) {
     progress.begin("texture");
-    R.textures = sourceTextures(req, R.map.surface, R.texture_used);
+    std::vector<const PreparedSurface*> all;
+    for (const auto& S : surfaces) all.push_back(&S);
+    R.textures = sourceTextures(req, all, R.texture_used);
   }
-  progress.begin("layout");
-  R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.layout);
-  // --outer auto: a probe can mispredict; a chosen pair whose layout falls below the first
-  // pair's probe is replaced by the first pair (the default), mapped and laid out again.
-  const auto& trials = R.map.loop_choice.trials;
-  if (!trials.empty() && (R.map.map.outer != trials[0].outer || R.map.map.inner != trials[0].inner) &&
-      R.layout.stretch.efficiency < trials[0].efficiency) {
-    MapRequest first = mreq;
-    first.choose_loops = false;
-    first.map.outer = trials[0].outer;
-    first.map.inner = trials[0].inner;
-    const LoopChoice choice = R.map.loop_choice;
-    mapSurface(first, progress, R.map);
-    R.map.loop_choice = choice;
-    R.map.loop_choice_reverted = true;
-    progress.begin("layout");
-    R.layout = layoutAtlas(M, R.map.map, R.map.surface.topology, req.layout);
+  if (surfaces.size() > 1) {
+    atlasOfParts(req, mreq, std::move(surfaces), std::move(failed), progress, R);
+    return R;
   }
-  if (req.auto_cuts > 0 && req.layout.layout == LayoutKind::Even) addSeams(req, mreq, progress, R);
-  // The user's asset: every input face back (the punctures' fans), in the input's order.
-  R.asset = buildAssetMesh(R.map.surface.clean.mesh, R.layout, R.map.surface.topology.poles);  // with the seams kept
+  R.map.surface = std::move(surfaces[0]);
+  R.part_failures = std::move(failed);
+  layOutPart(req, mreq, req.layout, progress, R);
   progress.begin("bake");
   const TriMesh& Mb = R.asset.mesh;
   MeshEvaluator eval(Mb, R.asset.layout, R.textures.get(), req.bake.samples);
@@ -220,6 +249,48 @@ void writeAtlasFiles(const AtlasRequest& req, AtlasResult& R, Progress& progress
   progress.end();
 }
 
+namespace {
+
+// Which components are in the atlas: every part with its rectangle, the fragments the rule
+// left out and the parts that could not be mapped, each with its faces and area share.
+nlohmann::json partsReport(const AtlasResult& R) {
+  const CleanReport& C = R.map.surface.clean.report;
+  double area = 0;
+  for (const auto& c : C.components) area += c.area;
+  nlohmann::json mapped = nlohmann::json::array(), dropped = nlohmann::json::array();
+  if (R.parts.empty()) {
+    mapped.push_back({{"component", C.chosen_component}, {"faces", R.asset.mesh.n_faces()},
+                      {"area_share", area > 0 ? C.components[size_t(C.chosen_component)].area / area : 1.0}});
+  }
+  for (const auto& p : R.parts)
+    mapped.push_back({{"component", p.component}, {"faces", p.faces}, {"area_share", p.area_share},
+                      {"rect", {{"x", p.rect.x}, {"y", p.rect.y}, {"w", p.rect.w}, {"h", p.rect.h}, {"pad_left", p.rect.pad}, {"pad_right", p.rect.pad_right}}},
+                      {"efficiency", p.efficiency}, {"texel_density_median", p.texel_density}});
+  long dropped_faces = 0;
+  double dropped_area = 0;
+  for (size_t k = 0; k < C.components.size(); ++k) {
+    bool in = false;
+    for (const auto& m : mapped) in = in || m["component"].get<int>() == int(k);
+    if (in) continue;
+    std::string why = "fragment (below --min-part)";
+    for (const auto& f : R.part_failures)
+      if (f.component == int(k)) why = f.reason;
+    if (R.parts.empty() && R.part_failures.empty() && k != size_t(C.chosen_component) && C.chosen_component != 0)
+      why = "not asked for (--component)";
+    dropped.push_back({{"component", k}, {"faces", C.components[k].faces},
+                       {"area_share", area > 0 ? C.components[k].area / area : 0.0}, {"why", why}});
+    dropped_faces += C.components[k].faces;
+    dropped_area += C.components[k].area;
+  }
+  return {{"mapped", mapped},
+          {"dropped", dropped},
+          {"dropped_faces", dropped_faces},
+          {"dropped_area_share", area > 0 ? dropped_area / area : 0.0},
+          {"texels_per_area", R.texels_per_area}};
+}
+
+}  // namespace
+
 nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
   nlohmann::json j = mapReport(R.map, progress);
   const auto& L = R.asset.layout;  // as written
@@ -256,6 +327,7 @@ nlohmann::json atlasReport(const AtlasResult& R, const Progress& progress) {
     j["atlas"]["pole_bands"] = bands;
   }
   if (R.asset.unrestored_faces > 0) j["atlas"]["unrestored_pole_faces"] = R.asset.unrestored_faces;
+  j["atlas"]["parts"] = partsReport(R);
   if (!L.fallback.empty()) j["atlas"]["layout_fallback"] = L.fallback;
   if (!R.seam_trials.empty()) {
     nlohmann::json trials = nlohmann::json::array();

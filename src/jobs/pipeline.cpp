@@ -13,9 +13,10 @@
 
 namespace slitmap {
 
-void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
-                    Progress& progress, PreparedSurface& S, const ReadOptions& read, const SourceMesh* source) {
-  progress.begin("load");
+namespace {
+
+// The source mesh: the caller's arrays (checked) or the file.
+SourceMesh loadSource(const std::string& input, const ReadOptions& read, const SourceMesh* source) {
   SourceMesh src;
   if (source) {
     validateSourceMesh(*source, input);
@@ -28,8 +29,11 @@ void prepareSurface(const std::string& input, const CleanOptions& clean, const T
   } else {
     src = readMesh(input, read);
   }
-  progress.begin("clean");
-  cleanMesh(src, clean, S.clean);
+  return src;
+}
+
+// Positions and faces released after cleaning; counts and notes kept.
+void releaseGeometry(SourceMesh& src) {
   src.positions.clear();
   src.positions.shrink_to_fit();
   src.triangles.clear();
@@ -38,10 +42,47 @@ void prepareSurface(const std::string& input, const CleanOptions& clean, const T
   src.corner_uv.shrink_to_fit();
   src.vertex_colors.clear();
   src.vertex_colors.shrink_to_fit();
+}
+
+}  // namespace
+
+void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
+                    Progress& progress, PreparedSurface& S, const ReadOptions& read, const SourceMesh* source) {
+  progress.begin("load");
+  SourceMesh src = loadSource(input, read, source);
+  progress.begin("clean");
+  cleanMesh(src, clean, S.clean);
+  releaseGeometry(src);
   S.source_info = std::move(src);
   progress.begin("topology");
   S.topology = prepareTopology(S.clean.mesh, topology, input);
   progress.end();
+}
+
+std::vector<PreparedSurface> prepareParts(const MapRequest& req, const PartRule& rule, Progress& progress,
+                                          std::vector<PartFailure>& failed) {
+  progress.begin("load");
+  SourceMesh src = loadSource(req.input, req.read, req.source.get());
+  progress.begin("clean");
+  std::vector<CleanMesh> parts = cleanMeshParts(src, req.clean, rule);
+  releaseGeometry(src);
+  progress.begin("topology");
+  std::vector<PreparedSurface> out;
+  for (auto& part : parts) {
+    PreparedSurface S;
+    S.clean = std::move(part);
+    S.source_info = src;
+    try {
+      S.topology = prepareTopology(S.clean.mesh, req.topology, req.input);
+    } catch (const InputError& e) {
+      if (out.empty() && failed.empty() && S.clean.report.chosen_component == 0) throw;  // the largest must map
+      failed.push_back({S.clean.report.chosen_component, long(S.clean.mesh.n_faces()), e.what()});
+      continue;
+    }
+    out.push_back(std::move(S));
+  }
+  progress.end();
+  return out;
 }
 
 std::vector<Eigen::Vector2d> domainToUV(const std::vector<Eigen::Vector2d>& tau, double log_rho, Domain domain) {

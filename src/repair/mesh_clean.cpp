@@ -368,10 +368,9 @@ std::vector<std::array<int, 3>> splitNonManifoldVertices(const std::vector<std::
 }
 
 // 6. Components over paired edges, ordered by decreasing face count (stable); the report
-//    gets their sizes. Fills comp and returns the root face of the chosen component.
-int chooseComponent(const std::vector<std::array<int, 3>>& F, const std::vector<int>& mate,
-                    const std::vector<std::array<int, 3>>& G, const CleanOptions& opt, const std::string& path,
-                    CleanReport& R, UnionFind& comp) {
+//    gets their sizes and areas. Fills comp and returns the root face of each, in that order.
+std::vector<int> orderComponents(const SourceMesh& src, const std::vector<std::array<int, 3>>& F, const std::vector<int>& mate,
+                                 const std::vector<std::array<int, 3>>& G, CleanReport& R, UnionFind& comp) {
   const int nf = int(F.size());
   for (int h = 0; h < 3 * nf; ++h)
     if (mate[h] > h) comp.unite(h / 3, mate[h] / 3);
@@ -381,27 +380,23 @@ int chooseComponent(const std::vector<std::array<int, 3>>& F, const std::vector<
   for (int f = 0; f < nf; ++f)
     if (comp.find(f) == f) roots.push_back(f);
   std::stable_sort(roots.begin(), roots.end(), [&](int a, int b) { return comp_faces[a] > comp_faces[b]; });
-  {
-    std::vector<int> root_rank(size_t(nf), -1);
-    for (size_t r = 0; r < roots.size(); ++r) root_rank[size_t(roots[r])] = int(r);
-    R.components.assign(roots.size(), {});
-    std::vector<int> stamp(size_t(3 * nf), -1);
-    for (int f = 0; f < nf; ++f) {
-      const int r = root_rank[size_t(comp.find(f))];
-      ++R.components[size_t(r)].faces;
-      for (int k = 0; k < 3; ++k) {
-        const int c = G[size_t(f)][size_t(k)];
-        if (stamp[size_t(c)] != r) { stamp[size_t(c)] = r; ++R.components[size_t(r)].vertices; }
-      }
+  std::vector<int> root_rank(size_t(nf), -1);
+  for (size_t r = 0; r < roots.size(); ++r) root_rank[size_t(roots[r])] = int(r);
+  R.components.assign(roots.size(), {});
+  std::vector<int> stamp(size_t(3 * nf), -1);
+  const auto& P = src.positions;
+  for (int f = 0; f < nf; ++f) {
+    const int r = root_rank[size_t(comp.find(f))];
+    ComponentInfo& C = R.components[size_t(r)];
+    ++C.faces;
+    const auto& t = F[size_t(f)];
+    C.area += 0.5 * (P[size_t(t[1])] - P[size_t(t[0])]).cross(P[size_t(t[2])] - P[size_t(t[0])]).norm();
+    for (int k = 0; k < 3; ++k) {
+      const int c = G[size_t(f)][size_t(k)];
+      if (stamp[size_t(c)] != r) { stamp[size_t(c)] = r; ++C.vertices; }
     }
   }
-  const int chosen = opt.component < 0 ? 0 : opt.component;
-  if (chosen >= int(roots.size()))
-    throw InputError(fileMessage(path, "--component " + std::to_string(opt.component) + " is out of range (mesh has " +
-                                               std::to_string(roots.size()) + " components)"));
-  R.chosen_component = chosen;
-  return roots[size_t(chosen)];
-
+  return roots;
 }
 
 // 7. Unreferenced vertices (in the whole cleaned mesh, before choosing a component).
@@ -457,40 +452,90 @@ void buildChosenComponent(const SourceMesh& src, const std::vector<int>& rep, co
 
 }  // namespace
 
-void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
-  out.report = CleanReport();
-  CleanReport& R = out.report;
-  out.source_path = src.path;
-  out.materials = src.materials;
-  out.face_material = src.face_material;
+namespace {
+
+// Steps 1-7, shared by one part and every part: the faces, their pairing and fans, the
+// components (roots in decreasing size).
+struct CleanSteps {
+  std::vector<int> rep;
+  std::vector<std::array<int, 3>> F, G;
+  std::vector<int> src_face, mate, roots;
+  UnionFind comp{0};
+};
+
+void cleanSteps(const SourceMesh& src, const CleanOptions& opt, CleanReport& R, CleanSteps& S) {
   R.input_vertices = long(src.positions.size());
   R.input_faces = src.polygons_read;
   R.polygons_triangulated = src.polygons_triangulated;
   const int nv_in = int(src.positions.size());
-
   // 1. Weld.
-  std::vector<int> rep = weldVertices(src.positions, opt.weld_eps);
-  for (size_t i = 0; i < rep.size(); ++i)
-    if (rep[i] != int(i)) ++R.welded_vertices;
+  S.rep = weldVertices(src.positions, opt.weld_eps);
+  for (size_t i = 0; i < S.rep.size(); ++i)
+    if (S.rep[i] != int(i)) ++R.welded_vertices;
   // 2. Faces: repeated index, zero area, duplicates.
-  std::vector<std::array<int, 3>> F;
-  std::vector<int> src_face;  // index into src.triangles
-  dropDegenerateFaces(src, rep, R, F, src_face);
-  dropDuplicateFaces(R, F, src_face);
-  if (F.empty())
+  dropDegenerateFaces(src, S.rep, R, S.F, S.src_face);
+  dropDuplicateFaces(R, S.F, S.src_face);
+  if (S.F.empty())
     throw InputError(fileMessage(src.path, "every face is degenerate (zero area or repeated vertices); nothing to map"));
   // 3.-5. Pairing, orientation, non-manifold vertices.
-  std::vector<int> mate = pairHalfEdges(F, R);
-  orientComponents(F, mate, R);
-  const std::vector<std::array<int, 3>> G = splitNonManifoldVertices(F, nv_in, src.path, mate, R);
-  // 6.-8. Components, unreferenced vertices, the mesh of the chosen component.
-  UnionFind comp{F.size()};
-  const int chosen_root = chooseComponent(F, mate, G, opt, src.path, R, comp);
-  R.unreferenced_vertices = countUnreferencedVertices(F, rep, nv_in);
-  buildChosenComponent(src, rep, F, src_face, G, comp, chosen_root, R, out);
-  out.position_rep = std::move(rep);
+  S.mate = pairHalfEdges(S.F, R);
+  orientComponents(S.F, S.mate, R);
+  S.G = splitNonManifoldVertices(S.F, nv_in, src.path, S.mate, R);
+  // 6.-7. Components, unreferenced vertices.
+  S.comp = UnionFind{S.F.size()};
+  S.roots = orderComponents(src, S.F, S.mate, S.G, R, S.comp);
+  R.unreferenced_vertices = countUnreferencedVertices(S.F, S.rep, nv_in);
+}
+
+// 8. The mesh of component k.
+void buildPart(const SourceMesh& src, CleanSteps& S, int k, CleanMesh& out) {
+  out.source_path = src.path;
+  out.materials = src.materials;
+  out.face_material = src.face_material;
+  out.report.chosen_component = k;
+  out.report.dropped_faces_other_components = 0;
+  buildChosenComponent(src, S.rep, S.F, S.src_face, S.G, S.comp, S.roots[size_t(k)], out.report, out);
   out.has_uv = !src.corner_uv.empty();
   out.has_color = !src.vertex_colors.empty();
+}
+
+}  // namespace
+
+void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
+  out.report = CleanReport();
+  CleanSteps S;
+  cleanSteps(src, opt, out.report, S);
+  const int chosen = opt.component < 0 ? 0 : opt.component;
+  if (chosen >= int(S.roots.size()))
+    throw InputError(fileMessage(src.path, "--component " + std::to_string(opt.component) + " is out of range (mesh has " +
+                                               std::to_string(S.roots.size()) + " components)"));
+  buildPart(src, S, chosen, out);
+  out.position_rep = std::move(S.rep);
+}
+
+bool isPart(const CleanReport& R, size_t k, const PartRule& rule) {
+  if (rule.keep_fragments) return true;
+  double area = 0;
+  long faces = 0;
+  for (const auto& c : R.components) area += c.area, faces += c.faces;
+  const ComponentInfo& c = R.components[k];
+  if (c.faces < rule.min_faces) return false;
+  return c.area >= rule.min_share * area || double(c.faces) >= rule.min_share * double(faces);
+}
+
+std::vector<CleanMesh> cleanMeshParts(const SourceMesh& src, const CleanOptions& opt, const PartRule& rule) {
+  CleanReport R;
+  CleanSteps S;
+  cleanSteps(src, opt, R, S);
+  std::vector<CleanMesh> parts;
+  for (size_t k = 0; k < S.roots.size(); ++k) {
+    if (k > 0 && !isPart(R, k, rule)) continue;  // the largest is always a part
+    parts.emplace_back();
+    parts.back().report = R;
+    buildPart(src, S, int(k), parts.back());
+  }
+  for (auto& p : parts) p.position_rep = S.rep;
+  return parts;
 }
 
 }  // namespace slitmap

@@ -8,6 +8,7 @@
 
 #include "slitmap/atlas/asset_mesh.h"
 #include "slitmap/atlas/atlas_layout.h"
+#include "slitmap/atlas/part_packing.h"
 #include "slitmap/atlas/bake.h"
 #include "slitmap/jobs/pipeline.h"
 
@@ -23,6 +24,20 @@ struct AtlasRequest {
   bool texture_flip_v = false;  // --texture-flip-v: sample it at (s, 1 - t)
   std::shared_ptr<const Image> texture_image;  // a decoded base colour (linear RGB) instead of a file
   int auto_cuts = 0;            // --cuts N: up to N seams, each kept only if the layout improves
+  // Every part of a multi-part asset (PartRule) into one packed atlas, unless
+  // map.clean.component names one (--component K).
+  bool all_parts = true;
+  PartRule parts;
+};
+
+// One part of a multi-part atlas (part_packing.h).
+struct PartSummary {
+  int component = -1;
+  long faces = 0;             // of the part's asset
+  double area_share = 0;      // of the parts' surface
+  PartRect rect;              // where it sits in the atlas
+  double efficiency = 0;      // its own chart's texture efficiency (as laid out alone)
+  double texel_density = 0;   // median texels per unit area in the packed atlas
 };
 
 // --cuts: each seam tried (from the vertex farthest from the boundary), the efficiency of
@@ -45,6 +60,11 @@ struct AtlasResult {
   std::shared_ptr<const TextureSet> textures;  // the source images sampled (kept for bakes of derived surfaces)
   double efficiency_without_cuts = 0;  // --cuts: the layout before any seam
   std::vector<SeamTrial> seam_trials;  // --cuts: in the order tried
+  // A multi-part asset: every part (map and layout above are the largest part's; asset,
+  // bake and vertex frames hold them all), the parts that failed, the packing's density.
+  std::vector<PartSummary> parts;
+  std::vector<PartFailure> part_failures;
+  double texels_per_area = 0;
 };
 
 // Runs the job and writes OUT_DIR/atlas.obj, atlas.mtl and one image per bake
@@ -57,6 +77,13 @@ AtlasResult runAtlas(const AtlasRequest& request, Progress& progress);
 // and the files.
 void checkAtlasOutput(const std::string& out_dir);
 AtlasResult computeAtlas(const AtlasRequest& request, Progress& progress);
+// The multi-part part of computeAtlas: each part mapped, laid out and baked on its own, the
+// charts packed into one image (part_packing.h), the asset of all parts (atlas_parts.cpp).
+void atlasOfParts(const AtlasRequest& request, const MapRequest& map_request, std::vector<PreparedSurface> parts,
+                  std::vector<PartFailure> failed, Progress& progress, AtlasResult& result);
+// Map, layout and asset of one prepared part (result.map.surface).
+void layOutPart(const AtlasRequest& request, MapRequest& map_request, const AtlasOptions& layout, Progress& progress,
+                AtlasResult& result);
 void writeAtlasFiles(const AtlasRequest& request, AtlasResult& result, Progress& progress);
 
 nlohmann::json atlasReport(const AtlasResult& result, const Progress& progress);

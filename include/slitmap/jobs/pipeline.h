@@ -55,6 +55,20 @@ struct MapResult {
   bool loop_choice_reverted = false; // the chosen pair's layout fell below the first pair's probe
 };
 
+// A part of a multi-part asset that could not be brought to the map's domain (too small to
+// puncture, ...): listed in the report, never silently dropped.
+struct PartFailure {
+  int component = -1;
+  long faces = 0;
+  std::string reason;
+};
+
+// Every part of a multi-part asset (PartRule, mesh_clean.h) prepared: read and cleaned once,
+// the topology edits per part. The largest part's errors are the job's; another part that
+// fails is listed in `failed`.
+std::vector<PreparedSurface> prepareParts(const MapRequest& request, const PartRule& rule, Progress& progress,
+                                          std::vector<PartFailure>& failed);
+
 void prepareSurface(const std::string& input, const CleanOptions& clean, const TopologyOptions& topology,
                     Progress& progress, PreparedSurface& out, const ReadOptions& read = {},
                     const SourceMesh* source = nullptr);

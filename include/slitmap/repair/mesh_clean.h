@@ -24,6 +24,7 @@ struct CleanOptions {
 struct ComponentInfo {
   long faces = 0;
   long vertices = 0;
+  double area = 0;
 };
 
 struct CleanReport {
@@ -61,6 +62,20 @@ struct CleanMesh {
 // Throws InputError when nothing usable remains (all faces degenerate, bad --component).
 void cleanMesh(const SourceMesh& source, const CleanOptions& options, CleanMesh& out);
 CleanMesh cleanMesh(const SourceMesh& source, const CleanOptions& options = {});
+
+// Which components of a multi-part asset are parts (mapped) rather than fragments (dropped
+// and listed): the largest always; another if it has at least min_faces faces and at least
+// min_share of the surface area or of the faces (--min-part); every one with keep_fragments.
+struct PartRule {
+  double min_share = 0.001;
+  long min_faces = 32;
+  bool keep_fragments = false;
+};
+bool isPart(const CleanReport& report, size_t component, const PartRule& rule);
+
+// The cleaning above, once, then one CleanMesh per part in decreasing size (the report's
+// chosen_component says which; each has the whole report).
+std::vector<CleanMesh> cleanMeshParts(const SourceMesh& source, const CleanOptions& options, const PartRule& rule);
 
 // Length of the bounding-box diagonal of a point set.
 // Representative index for every point after welding: bit-identical positions (eps <= 0)
