@@ -343,6 +343,7 @@ TEST(Export, ClosedAndDiskModelsComeBackWatertightWithEveryFace) {
     EXPECT_GE(after.mesh.n_faces(), before.mesh.n_faces()) << in;
     EXPECT_GT(report["atlas"]["restored_pole_faces"].get<long>(), 0) << in;
     EXPECT_EQ(report["atlas"]["flipped_uv"].get<long>(), 0) << in;
+    EXPECT_FALSE(report["atlas"].contains("unrestored_pole_faces")) << in;  // every fan face found its ring edge
   }
 }
 

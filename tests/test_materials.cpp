@@ -12,6 +12,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <set>
 
 #include "slitmap/image/image_io.h"
 #include "slitmap/io/generate.h"
@@ -173,6 +174,17 @@ TEST(Materials, GeneratedScanMatchesItsAnalyticColourInEveryUdimLayout) {
     EXPECT_EQ(r.color_source, "texture") << f;
     EXPECT_GE(psnr, 40.0) << f;
   }
+  // A plain texture whose name holds a number like a tile's (wood_1024.png on UVs in [0, 1])
+  // stays a plain texture.
+  SourceMesh flat = scan;
+  for (auto& t : flat.corner_uv)
+    for (auto& c : t) c = Eigen::Vector2f(c.x() - std::floor(c.x()), c.y() - std::floor(c.y()));
+  std::fill(flat.face_material.begin(), flat.face_material.end(), 0);
+  fs::copy_file(dir / "texture_1001.png", dir / "wood_1024.png");
+  writeObj((dir / "wood.obj").string(), flat, {material("wood", "wood_1024.png")}, "wood.mtl");
+  const SourceMesh wood = readMesh((dir / "wood.obj").string());
+  EXPECT_FALSE(wood.materials.at(0).udim);
+  EXPECT_EQ(fs::path(wood.materials.at(0).base_color.path).filename(), "wood_1024.png");
   // A missing tile: exit 2, one line naming the file, nothing written.
   fs::remove(dir / "texture_1003.png");
   RunResult bad = runCli("atlas " + obj + " -o " + (dir / "missing").string() + " --size 256 --quiet");
@@ -421,6 +433,11 @@ TEST(Parts, CorpusCharacterAndRangeScanKeepEveryPart) {
       faces += r.parts[k].faces;
     }
     EXPECT_EQ(long(r.asset.mesh.n_faces()), faces) << f;
+    // Every input face of every mapped component is in the asset (its source triangles).
+    std::set<int> origins(r.asset.face_map.begin(), r.asset.face_map.end());
+    long component_faces = 0;
+    for (const auto& p : r.parts) component_faces += C.components[size_t(p.component)].faces;
+    EXPECT_EQ(long(origins.size()), component_faces) << f;
     EXPECT_EQ(r.asset.layout.stretch.flipped, 0) << f;
     if (std::string(f) != "ogre.obj") continue;  // (lato000's even layout alone takes 18 s: one GLB is enough)
     const std::string glb = (dir / (std::string(f) + ".glb")).string();

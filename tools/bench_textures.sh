@@ -10,6 +10,7 @@
 #        defaults 4000000 16 8192 8192 1 (the issue's case: 4M triangles, 16 tiles of 8K, an
 #        8K atlas with colour and normal, and `run` at the same size)
 # env:   WORK=DIR keeps the generated scan between runs (default /tmp/slitmap_bench_textures)
+#        LAYOUT=even|conformal (default even), JOBS="atlas run" (which jobs to time)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FACES=${1:-4000000}; TILES=${2:-16}; TILE=${3:-8192}; SIZE=${4:-8192}; REPEATS=${5:-1}
@@ -23,17 +24,18 @@ if [ ! -f "$scan/scan.obj" ]; then
 fi
 median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 printf '| job | stages (s) | total s | peak GB | PSNR dB |\n|---|---|---|---|---|\n'
-for job in atlas run; do
+LAYOUT=${LAYOUT:-even}
+for job in ${JOBS:-atlas run}; do
   totals=(); peaks=(); line=""
   for r in $(seq "$REPEATS"); do
     out="$WORK/out_$job"
     rm -rf "$out"
     start=$(date +%s.%N)
     if [ "$job" = atlas ]; then
-      "$BIN" atlas "$scan/scan.obj" -o "$out" --size "$SIZE" --bake color,normal --quiet --json "$WORK/$job.json" > /dev/null
+      "$BIN" atlas "$scan/scan.obj" -o "$out" --size "$SIZE" --bake color,normal --layout "$LAYOUT" --quiet --json "$WORK/$job.json" > /dev/null
       adir="$out"
     else
-      "$BIN" run "$scan/scan.obj" -o "$out" --size "$SIZE" --quiet --json "$WORK/$job.json" > /dev/null
+      "$BIN" run "$scan/scan.obj" -o "$out" --size "$SIZE" --layout "$LAYOUT" --quiet --json "$WORK/$job.json" > /dev/null
       adir="$out/atlas"
     fi
     end=$(date +%s.%N)
@@ -44,7 +46,7 @@ import json; t = json.load(open('$WORK/$job.json'))['timing_s']
 print(', '.join('%s %.1f' % (k, v) for k, v in t.items() if k != 'total' and v >= 0.5))")
   done
   psnr=$(build/slitmap_bench_textures psnr "$adir" | python3 -c "import json, sys; print('%.2f' % json.load(sys.stdin)['psnr_db'])")
-  printf '| %s (%s faces, %s tiles of %s, atlas %s) | %s | %.1f | %.2f | %s |\n' "$job" "$FACES" "$TILES" "$TILE" "$SIZE" "$line" \
+  printf '| %s, %s layout (%s faces, %s tiles of %s, atlas %s) | %s | %.1f | %.2f | %s |\n' "$job" "$LAYOUT" "$FACES" "$TILES" "$TILE" "$SIZE" "$line" \
     "$(printf '%s\n' "${totals[@]}" | median)" "$(printf '%s\n' "${peaks[@]}" | median)" "$psnr"
 done
 echo

@@ -79,6 +79,29 @@ void appendFans(const TriMesh& M, const AtlasLayout& L, const std::vector<Pole>&
   }
 }
 
+// A split input face whose halves stay keeps its split vertices; a face that would merge
+// while one of its split vertices is kept stays split too (to a fixpoint), so no merged
+// face's edge skips a vertex its neighbour uses.
+template <class MadeVertices>
+void settleMerges(const std::vector<InputFace>& split, MadeVertices&& madeVertices, std::vector<char>& merge,
+                  std::vector<char>& kept) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t g = 0; g < split.size(); ++g) {
+      if (merge[g]) {
+        bool blocked = false;
+        madeVertices(split[g], [&](int v) { blocked = blocked || kept[size_t(v)]; });
+        if (!blocked) continue;
+        merge[g] = 0;
+        changed = true;
+      }
+      madeVertices(split[g], [&](int v) {
+        if (!kept[size_t(v)]) kept[size_t(v)] = 1, changed = true;
+      });
+    }
+  }
+}
+
 // The prepared mesh's faces, the halves of a split input face merged back into it where they
 // tile it exactly in the layout (unsplitLayout put their split vertices on its edges): the
 // same texels, the same bake.
@@ -92,29 +115,48 @@ void mergeSplitFaces(const TriMesh& M, const AtlasLayout& L, FaceSoup& soup, std
   auto area = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& d) {
     return (b.x() - a.x()) * (d.y() - a.y()) - (b.y() - a.y()) * (d.x() - a.x());
   };
-  for (const InputFace& F : inputFaces(M, L.uv)) {
-    bool merge = F.faces.size() > 1 && F.whole;
-    CornerUV c;
-    if (merge) {
-      for (size_t k = 0; k < 3; ++k) {
-        c.uv[k] = L.uv[size_t(F.corner[k].idx())] + Eigen::Vector2d(F.u_shift[k], 0);
-        c.exact[k] = L.uv_exact[size_t(F.corner[k].idx())] + Eigen::Vector2d(F.u_shift[k], 0);
-      }
-      const double whole = area(c.exact[0], c.exact[1], c.exact[2]);
-      double halves = 0;
-      for (int f : F.faces) {
-        const auto& q = face_corners[size_t(f)].exact;
-        halves += std::abs(area(q[0], q[1], q[2]));
-      }
-      merge = whole > 0 && area(c.uv[0], c.uv[1], c.uv[2]) > 0 && std::abs(halves - whole) <= 1e-9 * whole;
+  // The split input faces and whether each merges (its halves tile it exactly), settled so
+  // that no merged face leaves a crack against a neighbour that keeps its halves.
+  const std::vector<InputFace> split = splitInputFaces(M, L.uv);
+  std::vector<char> merge(split.size(), 0), kept(M.n_vertices(), 0), in_group(M.n_faces(), 0);
+  std::vector<CornerUV> merged(split.size());
+  OriginProperties o;
+  findOrigins(M, o);
+  auto madeVertices = [&](const InputFace& F, auto&& fn) {
+    for (int f : F.faces)
+      for (auto v : M.fv_range(FaceHandle(f)))
+        if (M.property(o.vertex, v) < 0) fn(v.idx());
+  };
+  for (size_t g = 0; g < split.size(); ++g) {
+    const InputFace& F = split[g];
+    for (int f : F.faces) in_group[size_t(f)] = 1;
+    if (!F.whole) continue;
+    CornerUV& c = merged[g];
+    for (size_t k = 0; k < 3; ++k) {
+      c.uv[k] = L.uv[size_t(F.corner[k].idx())] + Eigen::Vector2d(F.u_shift[k], 0);
+      c.exact[k] = L.uv_exact[size_t(F.corner[k].idx())] + Eigen::Vector2d(F.u_shift[k], 0);
     }
-    if (!merge) {
-      for (int f : F.faces) {
-        soup.faces.push_back(prepared.faces[size_t(f)]);
-        if (uv) soup.corner_uv.push_back(prepared.corner_uv[size_t(f)]);
-        if (!prepared.face_origin.empty()) soup.face_origin.push_back(prepared.face_origin[size_t(f)]);
-        corners.push_back(face_corners[size_t(f)]);
-      }
+    const double whole = area(c.exact[0], c.exact[1], c.exact[2]);
+    double halves = 0;
+    for (int f : F.faces) {
+      const auto& q = face_corners[size_t(f)].exact;
+      halves += std::abs(area(q[0], q[1], q[2]));
+    }
+    merge[g] = whole > 0 && area(c.uv[0], c.uv[1], c.uv[2]) > 0 && std::abs(halves - whole) <= 1e-9 * whole;
+  }
+  settleMerges(split, madeVertices, merge, kept);
+  auto keepFace = [&](int f) {
+    soup.faces.push_back(prepared.faces[size_t(f)]);
+    if (uv) soup.corner_uv.push_back(prepared.corner_uv[size_t(f)]);
+    if (!prepared.face_origin.empty()) soup.face_origin.push_back(prepared.face_origin[size_t(f)]);
+    corners.push_back(face_corners[size_t(f)]);
+  };
+  for (auto f : M.faces())
+    if (!in_group[size_t(f.idx())]) keepFace(f.idx());
+  for (size_t g = 0; g < split.size(); ++g) {
+    const InputFace& F = split[g];
+    if (!merge[g]) {
+      for (int f : F.faces) keepFace(f);
       continue;
     }
     std::array<int, 3> t;
@@ -129,7 +171,7 @@ void mergeSplitFaces(const TriMesh& M, const AtlasLayout& L, FaceSoup& soup, std
     soup.faces.push_back(t);
     if (uv) soup.corner_uv.push_back(st);
     if (!prepared.face_origin.empty()) soup.face_origin.push_back(F.origin);
-    corners.push_back(c);
+    corners.push_back(merged[g]);
     A.merged_faces += long(F.faces.size()) - 1;
   }
 }
@@ -206,7 +248,8 @@ AssetMesh buildAssetMesh(const TriMesh& M, const AtlasLayout& L, const std::vect
   return A;
 }
 
-InputFaceUV inputFaceUV(const AssetMesh& A, const std::vector<std::array<int, 3>>& T, const std::vector<int>& rep) {
+InputFaceUV inputFaceUV(const AssetMesh& A, const std::vector<std::array<int, 3>>& T, const std::vector<int>& rep, double period,
+                        int axis) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   InputFaceUV R;
   R.uv.assign(T.size(), {Eigen::Vector2d(nan, nan), Eigen::Vector2d(nan, nan), Eigen::Vector2d(nan, nan)});
@@ -250,8 +293,10 @@ InputFaceUV inputFaceUV(const AssetMesh& A, const std::vector<std::array<int, 3>
     }
     R.mapped[t] = 1;
     if (whole[t]) continue;
-    // Pieced together: the corners within half a period of the first one in U.
-    for (int k = 1; k < 3; ++k) R.uv[t][size_t(k)].x() -= std::round(R.uv[t][size_t(k)].x() - R.uv[t][0].x());
+    // Pieced together: the corners within half a period of the first one.
+    if (period > 0)
+      for (int k = 1; k < 3; ++k)
+        R.uv[t][size_t(k)][axis] -= period * std::round((R.uv[t][size_t(k)][axis] - R.uv[t][0][axis]) / period);
   }
   return R;
 }

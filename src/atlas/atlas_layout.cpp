@@ -182,6 +182,8 @@ void warpSlitsWithoutFolds(const TriMesh& M, double H, std::vector<SlitWarp>& sl
   }
 }
 
+}  // namespace
+
 // Texels per unit of surface area: min, median, max over the faces.
 void measureTexelDensity(const TriMesh& M, AtlasLayout& L) {
   std::vector<double> densities;
@@ -202,6 +204,8 @@ void measureTexelDensity(const TriMesh& M, AtlasLayout& L) {
     L.texel_density = {densities.front(), densities[densities.size() / 2], densities.back()};
   }
 }
+
+namespace {
 
 // The pole bands of the header: sized per pole, then V moved in (uv_exact, before the gap).
 void leavePoleBands(const TriMesh& M, const SlitMap& S, const std::vector<Pole>& poles, AtlasLayout& L) {

@@ -122,33 +122,34 @@ long snapSplitVertices(const TriMesh& M, const std::vector<SplitVertex>& splits,
 
 }  // namespace
 
-std::vector<InputFace> inputFaces(const TriMesh& M, const std::vector<Eigen::Vector2d>& uv) {
-  OriginProperties o;
-  const bool has = findOrigins(M, o);
-  std::vector<int> order(M.n_faces());
-  std::iota(order.begin(), order.end(), 0);
-  auto originOf = [&](int f) { return has ? M.property(o.face, FaceHandle(f)) : -1; };
-  if (has)
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-      const int oa = originOf(a), ob = originOf(b);
-      return (oa < 0 ? 1 : 0) != (ob < 0 ? 1 : 0) ? oa >= 0 : oa < ob;
-    });
+std::vector<InputFace> splitInputFaces(const TriMesh& M, const std::vector<Eigen::Vector2d>& uv) {
   std::vector<InputFace> out;
-  for (size_t i = 0; i < order.size();) {
+  OriginProperties o;
+  if (!findOrigins(M, o)) return out;
+  // Faces per origin by counting (linear in the faces; only origins with two or more faces,
+  // the split ones, become groups).
+  int top = -1;
+  for (auto f : M.faces()) top = std::max(top, M.property(o.face, f));
+  if (top < 0) return out;
+  std::vector<int> count(size_t(top) + 2, 0);
+  for (auto f : M.faces())
+    if (const int t = M.property(o.face, f); t >= 0) ++count[size_t(t) + 1];
+  bool any = false;
+  for (size_t t = 1; t < count.size() && !any; ++t) any = count[t] > 1;
+  if (!any) return out;
+  std::vector<int> start(count.size(), 0);
+  for (size_t t = 1; t < count.size(); ++t) start[t] = start[t - 1] + count[t];
+  std::vector<int> faces(size_t(start.back()));
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (auto f : M.faces())
+    if (const int t = M.property(o.face, f); t >= 0) faces[size_t(fill[size_t(t)]++)] = f.idx();
+  for (size_t t = 0; t + 1 < start.size(); ++t) {
+    if (start[t + 1] - start[t] < 2) continue;
     InputFace F;
-    F.origin = originOf(order[i]);
-    size_t j = i + 1;
-    while (F.origin >= 0 && j < order.size() && originOf(order[j]) == F.origin) ++j;
-    F.faces.assign(order.begin() + long(i), order.begin() + long(j));
-    if (F.faces.size() == 1) {
-      int k = 0;
-      for (auto h : M.fh_range(FaceHandle(F.faces[0]))) F.corner[size_t(k++)] = h;
-      F.whole = true;
-    } else {
-      findCorners(M, o, uv, F);
-    }
+    F.origin = int(t);
+    F.faces.assign(faces.begin() + start[t], faces.begin() + start[t + 1]);
+    findCorners(M, o, uv, F);
     out.push_back(std::move(F));
-    i = j;
   }
   return out;
 }
@@ -213,8 +214,8 @@ UnsplitResult unsplitLayout(const TriMesh& M, const std::vector<SplitVertex>& sp
   };
   auto flippedInputFaces = [&](const std::vector<Eigen::Vector2d>& q) {
     long n = 0;
-    for (const auto& F : inputFaces(M, q))
-      if (F.faces.size() > 1 && F.whole) {
+    for (const auto& F : splitInputFaces(M, q))
+      if (F.whole) {
         const auto c = faceUV(F, q);
         n += !(cross2(c[0], c[1], c[2]) > 0);
       }

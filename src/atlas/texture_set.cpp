@@ -39,7 +39,7 @@ TextureImage TextureImage::fromLinear(const Image& img) {
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
       for (int c = 0; c < 3; ++c)
-        L.linear[(size_t(y) * size_t(img.width) + size_t(x)) * 3 + size_t(c)] = img.at(x, y)[std::min(c, img.channels - 1)];
+        L.linear[(size_t(y) * size_t(img.width) + size_t(x)) * 3 + size_t(c)] = img.at(x, y)[img.channels >= 3 ? c : 0];  // grey (+ alpha) replicated
   T.levels_.push_back(std::move(L));
   T.buildMips();
   return T;
@@ -104,6 +104,9 @@ void TextureImage::tap(const Level& L, int x, int y, float out[3]) const {
 
 // Texel centres at (i + 0.5) / n; row 0 at the top (t = 1).
 void TextureImage::bilinear(const Level& L, double s, double t, Wrap ws, Wrap wt, float out[3]) const {
+  // Into one period (or the image) first: texel indices stay small whatever the UVs.
+  s = ws == Wrap::Repeat ? s - std::floor(s) : std::clamp(s, -1.0, 2.0);
+  t = wt == Wrap::Repeat ? t - std::floor(t) : std::clamp(t, -1.0, 2.0);
   const double x = s * L.width - 0.5, y = (1.0 - t) * L.height - 0.5;
   const double fx = std::floor(x), fy = std::floor(y);
   const float ax = float(x - fx), ay = float(y - fy);

@@ -56,7 +56,7 @@ Image toLinearRgb(const Image& raw, bool srgb) {
       const float* p = raw.at(x, y);
       float* q = out.at(x, y);
       for (int c = 0; c < 3; ++c) {
-        const float v = p[std::min(c, raw.channels - 1)];  // grey images replicate
+        const float v = p[raw.channels >= 3 ? c : 0];  // grey (+ alpha) images replicate
         q[c] = srgb ? srgbToLinear(v) : v;
       }
     }
@@ -196,7 +196,7 @@ TextureImage readTextureImage(const TextureRef& ref, const std::string& context,
     for (int x = 0; x < spec.width; ++x)
       for (int c = 0; c < 3; ++c)
         rgb[(size_t(y) * size_t(spec.width) + size_t(x)) * 3 + size_t(c)] =
-            raw[(src_row * size_t(spec.width) + size_t(x)) * size_t(nc) + size_t(std::min(c, nc - 1))];
+            raw[(src_row * size_t(spec.width) + size_t(x)) * size_t(nc) + size_t(nc >= 3 ? c : 0)];  // grey (+ alpha) replicated
   }
   return TextureImage::fromSrgb8(spec.width, spec.height, std::move(rgb));
 }

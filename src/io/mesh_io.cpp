@@ -58,8 +58,9 @@ int udimTile(const std::array<Eigen::Vector2f, 3>& uv) {
 }
 
 // Materials whose image names a set of UDIM tiles: "<UDIM>" in the file name, or a 4-digit
-// tile number (1001 to 1999) in it while the material's faces lie in other tiles too (a
-// material per tile, as Meshroom writes, has one image and stays a plain texture).
+// tile number (1001 to 1999) in it that the material's faces use while they lie in other
+// tiles too (a material per tile, as Meshroom writes, has one image and stays a plain
+// texture; so does wood_1024.png on UVs in [0, 1]).
 void markUdimSets(SourceMesh& m) {
   for (size_t k = 0; k < m.materials.size(); ++k) {
     Material& mat = m.materials[k];
@@ -76,11 +77,16 @@ void markUdimSets(SourceMesh& m) {
       if (digits && alone && file[i] == '1' && file.substr(i, 4) >= "1001") at = i;
     }
     if (at == std::string::npos || m.corner_uv.empty()) continue;
+    // The tile named must be one the faces use, and not the only one (wood_1024.png on UVs in
+    // [0, 1] is a plain texture).
     const int named = std::stoi(file.substr(at, 4));
-    bool other = false;
-    for (size_t t = 0; t < m.triangles.size() && !other; ++t)
-      if ((m.face_material.empty() ? 0 : m.face_material[t]) == int(k)) other = udimTile(m.corner_uv[t]) != named;
-    if (!other) continue;
+    bool uses_named = false, other = false;
+    for (size_t t = 0; t < m.triangles.size() && !(uses_named && other); ++t)
+      if ((m.face_material.empty() ? 0 : m.face_material[t]) == int(k)) {
+        const int tile = udimTile(m.corner_uv[t]);
+        (tile == named ? uses_named : other) = true;
+      }
+    if (!uses_named || !other) continue;
     mat.udim = true;
     const size_t dir = mat.base_color.path.size() - file.size();
     mat.base_color.path.replace(dir + at, 4, "<UDIM>");

@@ -31,7 +31,8 @@ double meshArea(const TriMesh& M) {
 // moved by whole periods so its centroid lies in [0, 1); s is the one of 64 that leaves the
 // least overhang (left + right) past the chart's edges. Returns the overhangs, as fractions
 // of the width.
-std::pair<double, double> rewrapFaces(const TriMesh& M, AtlasLayout& L) {
+std::pair<double, double> rewrapFaces(const AssetMesh& A, AtlasLayout& L) {
+  const TriMesh& M = A.mesh;
   std::vector<std::array<double, 3>> u;
   u.reserve(M.n_faces());
   for (auto f : M.faces()) {
@@ -65,15 +66,25 @@ std::pair<double, double> rewrapFaces(const TriMesh& M, AtlasLayout& L) {
     const auto o = overhang(c);
     if (o.first + o.second < best.first + best.second) best = o, best_s = c;
   }
+  // The move of a face: by its input face's first face's centroid (faces are in input order,
+  // so the halves of a split input face, side by side, move together and stay one piece).
+  double w = 0;
+  int last_origin = -2;
   for (auto f : M.faces()) {
     HalfedgeHandle hs[3];
     int k = 0;
     for (auto h : M.fh_range(f)) hs[k++] = h;
-    const double c = (L.uv[size_t(hs[0].idx())].x() + L.uv[size_t(hs[1].idx())].x() + L.uv[size_t(hs[2].idx())].x()) / 3;
-    const double w = best_s - std::floor(c + best_s);
+    const int origin = A.face_map[size_t(f.idx())];
+    if (origin < 0 || origin != last_origin) {
+      const double c = (L.uv[size_t(hs[0].idx())].x() + L.uv[size_t(hs[1].idx())].x() + L.uv[size_t(hs[2].idx())].x()) / 3;
+      w = best_s - std::floor(c + best_s);
+    }
+    last_origin = origin;
     for (auto h : hs) {
       L.uv[size_t(h.idx())].x() += w;
       L.uv_exact[size_t(h.idx())].x() += w;
+      best.first = std::max(best.first, -L.uv[size_t(h.idx())].x());  // as moved (a half can reach a little further)
+      best.second = std::max(best.second, L.uv[size_t(h.idx())].x() - 1);
     }
   }
   return best;
@@ -157,6 +168,25 @@ void combineAssets(const std::vector<AtlasResult>& parts, const std::vector<Part
     R.vertex_normals.insert(R.vertex_normals.end(), parts[k].vertex_normals.begin(), parts[k].vertex_normals.end());
     R.vertex_tangents.insert(R.vertex_tangents.end(), parts[k].vertex_tangents.begin(), parts[k].vertex_tangents.end());
   }
+  // The input's face order across the parts (by source triangle, stable).
+  std::vector<int> order(all.faces.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all.face_origin[size_t(a)] < all.face_origin[size_t(b)]; });
+  FaceSoup sorted;
+  sorted.points = std::move(all.points);
+  sorted.colors = std::move(all.colors);
+  sorted.point_origin = std::move(all.point_origin);
+  std::vector<std::array<Eigen::Vector2d, 3>> uv_sorted, exact_sorted;
+  for (int f : order) {
+    sorted.faces.push_back(all.faces[size_t(f)]);
+    sorted.face_origin.push_back(all.face_origin[size_t(f)]);
+    if (!all.corner_uv.empty()) sorted.corner_uv.push_back(all.corner_uv[size_t(f)]);
+    uv_sorted.push_back(uv[size_t(f)]);
+    exact_sorted.push_back(exact[size_t(f)]);
+  }
+  all = std::move(sorted);
+  uv = std::move(uv_sorted);
+  exact = std::move(exact_sorted);
   AssetMesh& A = R.asset;
   buildFromSoup(all, A.mesh);
   A.layout.kind = parts[0].asset.layout.kind;
@@ -176,6 +206,11 @@ void combineAssets(const std::vector<AtlasResult>& parts, const std::vector<Part
     }
   }
   A.layout.stretch = measureUvStretch(A.mesh, A.layout.uv, W, H);
+  measureTexelDensity(A.mesh, A.layout);
+  A.layout.even = parts[0].asset.layout.even;
+  A.layout.fallback = parts[0].asset.layout.fallback;
+  for (const auto& p : parts)
+    for (const auto& b : p.asset.layout.pole_bands) A.layout.pole_bands.push_back(b);
   A.face_map = std::move(all.face_origin);
   A.vertex_map = std::move(all.point_origin);
   for (const auto& p : parts) {
@@ -197,20 +232,33 @@ void atlasOfParts(const AtlasRequest& req, const MapRequest& mreq, std::vector<P
   std::vector<double> areas;
   for (const auto& S : surfaces) areas.push_back(meshArea(S.clean.mesh)), total += areas.back();
   // 1. Each part alone: map, layout at about the size its share of the atlas will give it.
-  std::vector<AtlasResult> parts(surfaces.size());
+  std::vector<AtlasResult> parts;
   std::vector<PartSize> sizes;
+  std::vector<double> part_areas;
   for (size_t k = 0; k < surfaces.size(); ++k) {
-    AtlasResult& P = parts[k];
+    AtlasResult P;
     P.map.surface = std::move(surfaces[k]);
     MapRequest mk = mreq;
     mk.clean.component = P.map.surface.clean.report.chosen_component;
     AtlasOptions lo = req.layout;
     lo.square = lo.power_of_two = false;
     lo.size = std::clamp(int(std::lround(longest * std::sqrt(areas[k] / total))), 16, 16384);
-    layOutPart(req, mk, lo, progress, P);
-    const auto over = rewrapFaces(P.asset.mesh, P.asset.layout);
-    sizes.push_back({meshArea(P.asset.mesh), double(P.asset.layout.width) / P.asset.layout.height, over.first, over.second});
+    try {
+      layOutPart(req, mk, lo, progress, P);
+    } catch (const InputError& e) {
+      if (k == 0) throw;  // the largest part's failure is the job's
+      failed.push_back({mk.clean.component, long(P.map.surface.clean.mesh.n_faces()), e.what()});
+      continue;
+    }
+    part_areas.push_back(areas[k]);
+    parts.push_back(std::move(P));
+    AtlasResult& Pk = parts.back();
+    const auto over = rewrapFaces(Pk.asset, Pk.asset.layout);
+    sizes.push_back({meshArea(Pk.asset.mesh), double(Pk.asset.layout.width) / Pk.asset.layout.height, over.first, over.second});
   }
+  areas = std::move(part_areas);
+  total = 0;
+  for (double a : areas) total += a;
   // 2. The charts packed at one density; each baked at its rectangle's size.
   progress.begin("pack");
   const int gutter = std::max(2, int(std::ceil(req.layout.slit_gap_px)));

@@ -150,8 +150,9 @@ bool onInputMesh(const std::string& mesh) {
 }
 
 // Per-corner UVs on the caller's triangles (NaN where unmapped) and the mask of mapped faces.
-void inputCornerArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, py::dict& d) {
-  const InputFaceUV in = inputFaceUV(asset, source.triangles, position_rep);
+void inputCornerArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, py::dict& d,
+                       double period = 1, int axis = 0) {
+  const InputFaceUV in = inputFaceUV(asset, source.triangles, position_rep, period, axis);
   py::array_t<double> a({py::ssize_t(in.uv.size()), py::ssize_t(3), py::ssize_t(2)});
   auto r = a.mutable_unchecked<3>();
   py::array_t<bool> mapped(py::ssize_t(in.uv.size()));
@@ -167,7 +168,7 @@ void inputCornerArrays(const AssetMesh& asset, const SourceMesh& source, const s
 
 // The asset's own mesh, its maps back to the input, and uv for the mesh asked for.
 void assetArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, bool on_input,
-                 py::dict& d);
+                 py::dict& d, double period = 1);
 
 py::array_t<double> cornerArray(const TriMesh& M, const std::vector<Eigen::Vector2d>& per_halfedge) {
   py::array_t<double> a({py::ssize_t(M.n_faces()), py::ssize_t(3), py::ssize_t(2)});
@@ -190,11 +191,11 @@ py::array_t<float> imageArray(const Image& img) {
 }
 
 void assetArrays(const AssetMesh& asset, const SourceMesh& source, const std::vector<int>& position_rep, bool on_input,
-                 py::dict& d) {
+                 py::dict& d, double period) {
   meshArrays(asset.mesh, d);
   d["face_map"] = intArray(asset.face_map);
   d["vertex_map"] = intArray(asset.vertex_map);
-  if (on_input) inputCornerArrays(asset, source, position_rep, d);
+  if (on_input) inputCornerArrays(asset, source, position_rep, d, period);
   else d["uv"] = cornerArray(asset.mesh, asset.layout.uv);
 }
 
@@ -245,12 +246,13 @@ py::object mapArrays(const py::object& V, const py::object& F, const py::object&
     L.uv_exact = r.uv;
     L.width = L.height = 1;
     const AssetMesh asset = buildAssetMesh(M, L, r.surface.topology.poles);
-    assetArrays(asset, *req.source, r.surface.clean.position_rep, true, d);
+    const bool parallel = req.domain == Domain::Parallel;  // the circular domain does not repeat
+    assetArrays(asset, *req.source, r.surface.clean.position_rep, true, d, parallel ? 1.0 : 0.0);
     L.uv = r.tau;
     L.uv_exact = r.tau;
     const AssetMesh tau = buildAssetMesh(M, L, r.surface.topology.poles);
     py::dict t;
-    inputCornerArrays(tau, *req.source, r.surface.clean.position_rep, t);
+    inputCornerArrays(tau, *req.source, r.surface.clean.position_rep, t, parallel ? 2 * M_PI : 0.0, 1);  // tau = (u, v): v repeats
     d["tau"] = t["uv"];
   } else {
     meshArrays(r.surface.clean.mesh, d);
@@ -289,7 +291,7 @@ py::object atlasArrays(const py::object& V, const py::object& F, const py::objec
     r = computeAtlas(req, progress);
   }
   py::dict d;
-  assetArrays(r.asset, *req.map.source, r.map.surface.clean.position_rep, on_input, d);
+  assetArrays(r.asset, *req.map.source, r.map.surface.clean.position_rep, on_input, d, r.parts.empty() ? 1.0 : 0.0);
   py::dict images;
   for (const auto& [name, img] : r.bake.images) images[py::str(name)] = imageArray(img);
   d["images"] = images;

@@ -515,12 +515,17 @@ void cleanMesh(const SourceMesh& src, const CleanOptions& opt, CleanMesh& out) {
 
 bool isPart(const CleanReport& R, size_t k, const PartRule& rule) {
   if (rule.keep_fragments) return true;
-  double area = 0;
-  long faces = 0;
-  for (const auto& c : R.components) area += c.area, faces += c.faces;
+  if (R.total_area < 0) {  // totals once (a scan can have 1e5 fragments)
+    double area = 0;
+    long faces = 0;
+    for (const auto& c : R.components) area += c.area, faces += c.faces;
+    R.total_area = area;
+    R.total_faces = faces;
+  }
+  const double area = R.total_area, faces = double(R.total_faces);
   const ComponentInfo& c = R.components[k];
   if (c.faces < rule.min_faces) return false;
-  return c.area >= rule.min_share * area || double(c.faces) >= rule.min_share * double(faces);
+  return c.area >= rule.min_share * area || double(c.faces) >= rule.min_share * faces;
 }
 
 std::vector<CleanMesh> cleanMeshParts(const SourceMesh& src, const CleanOptions& opt, const PartRule& rule) {

@@ -45,15 +45,19 @@ AssetMesh buildAssetMesh(const TriMesh& prepared, const AtlasLayout& layout, con
 // Per input triangle, the atlas UVs (as written, slitmap's convention) of its three corners in
 // the input's corner order. Corners are matched by vertex origin (position_rep maps an input
 // position to the one it was welded into). A triangle the cleaning dropped (zero area,
-// duplicate) takes its vertices' UVs; across the periodic U seam the corners of such a
-// triangle are unwrapped to lie within half a period of its first corner. A triangle with no
+// duplicate) takes its vertices' UVs; across the periodic seam the corners of such a
+// triangle (and of a split one put together from its halves) are unwrapped to lie within half
+// a period of its first corner. A triangle with no
 // UV at all (another connected component) gets NaN and mapped[t] = 0.
 struct InputFaceUV {
   std::vector<std::array<Eigen::Vector2d, 3>> uv;
   std::vector<char> mapped;
   long unmapped = 0;
 };
+// period: of U in the layout (1 for an atlas of one part, 0 where nothing repeats: a packed
+// atlas of several parts, whose faces already sit whole in their rectangles, or the circular
+// domain); axis: which coordinate repeats (0 U, 1 V: the parallel map's tau repeats in v).
 InputFaceUV inputFaceUV(const AssetMesh& asset, const std::vector<std::array<int, 3>>& input_triangles,
-                        const std::vector<int>& position_rep);
+                        const std::vector<int>& position_rep, double period = 1, int axis = 0);
 
 }  // namespace slitmap

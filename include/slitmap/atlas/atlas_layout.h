@@ -104,6 +104,10 @@ AtlasLayout layoutAtlas(const TriMesh& mesh, const SlitMap& map, const TopologyR
 void applySlitGap(const TriMesh& mesh, const SlitMap& map, const std::vector<BoundaryLoop>& loops, double slit_gap_px,
                   AtlasLayout& layout);
 
+// Texels per unit of surface area of the layout as written (L.uv at L.width x L.height): min,
+// median, max over the faces, into L.texel_density.
+void measureTexelDensity(const TriMesh& mesh, AtlasLayout& layout);
+
 // The atlas UV of a point of the slit domain: the layout's map evaluated on the source
 // face and barycentrics that hold it (DomainLocator::locate), before the slit gap, or with
 // it (the UVs as written, so the point sits on its own side of an opened slit).

@@ -2,7 +2,7 @@
 //
 // Topology splits some edges at their midpoints for the map (topology.h: chords whose ends
 // lie on one loop, non-Delaunay edges at the boundary); the user's asset has the faces
-// before the split. inputFaces() finds, for each face of the prepared mesh's input, the
+// before the split. splitInputFaces() finds, for each input face that was split, the
 // prepared faces it became (by the faces' origins, util/mesh.h) and its three corners in
 // them. unsplitLayout() makes a layout one of the input's faces as well: every split vertex
 // is moved onto the middle of its edge in the layout (in the order the splits were made, so
@@ -27,7 +27,7 @@ namespace slitmap {
 
 struct InputFace {
   int origin = -1;                       // the input triangle
-  std::vector<int> faces;                // the prepared faces made from it (1 unless split)
+  std::vector<int> faces;                // the prepared faces made from it (two or more)
   bool whole = false;                    // three corners found (else only `faces` is meaningful)
   std::array<HalfedgeHandle, 3> corner;  // per corner, counter-clockwise: a half-edge into it (a corner of a prepared face)
   // Per corner, whole periods to add to U(corner) so the three share one chart of the
@@ -35,10 +35,10 @@ struct InputFace {
   std::array<double, 3> u_shift{0, 0, 0};
 };
 
-// Every input face of the prepared mesh, in the order of their origins (faces without an
-// origin each on their own, after them). uv (per half-edge, U periodic with period 1) is
-// used only to find u_shift.
-std::vector<InputFace> inputFaces(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& uv);
+// The input faces the prepared mesh split (two or more faces with one origin), by origin,
+// each with its faces and corners; uv (per half-edge, U periodic with period 1) is used only
+// to find u_shift. Linear in the faces; empty for a mesh without origins or splits.
+std::vector<InputFace> splitInputFaces(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& uv);
 
 struct UnsplitResult {
   long snapped = 0;                      // split vertices on their edges at the end

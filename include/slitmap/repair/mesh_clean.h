@@ -41,6 +41,8 @@ struct CleanReport {
   long nonmanifold_vertices = 0;    // vertices split into one copy per fan
   long unreferenced_vertices = 0;
   std::vector<ComponentInfo> components;  // decreasing face count
+  mutable double total_area = -1;         // of the components (isPart's cache)
+  mutable long total_faces = 0;
   int chosen_component = 0;
   long dropped_faces_other_components = 0;
 };
