@@ -37,13 +37,13 @@ namespace {
 // UVs (one per triangle), scaled to texels on both sides, at `samples` jittered samples per
 // atlas texel; log2 of its longer axis is the level of detail.
 float levelOfDetail(const std::array<Eigen::Vector2f, 3>& src, const Eigen::Vector2d T[3], double atlas_w, double atlas_h,
-                    const TextureImage& img, int samples) {
+                    double img_w, double img_h, int samples) {
   const Eigen::Vector2d a1 = (T[1] - T[0]).cwiseProduct(Eigen::Vector2d(atlas_w, atlas_h));
   const Eigen::Vector2d a2 = (T[2] - T[0]).cwiseProduct(Eigen::Vector2d(atlas_w, atlas_h));
   const double det = a1.x() * a2.y() - a1.y() * a2.x();
   if (!(std::abs(det) > 1e-12)) return 0;
-  const Eigen::Vector2d s1 = (src[1] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img.width(), img.height()));
-  const Eigen::Vector2d s2 = (src[2] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img.width(), img.height()));
+  const Eigen::Vector2d s1 = (src[1] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img_w, img_h));
+  const Eigen::Vector2d s2 = (src[2] - src[0]).cast<double>().cwiseProduct(Eigen::Vector2d(img_w, img_h));
   // d(source texels) / d(atlas texels) = [s1 s2] [a1 a2]^-1
   Eigen::Matrix2d A, S;
   A << a1, a2;
@@ -54,6 +54,37 @@ float levelOfDetail(const std::array<Eigen::Vector2f, 3>& src, const Eigen::Vect
 }
 
 }  // namespace
+
+PerImage<int> finestLevelsSampled(const TriMesh& M, const AtlasLayout& layout, const std::vector<Material>& materials,
+                                  const std::vector<int>& face_material, const PerImage<std::pair<int, int>>& sizes, int samples) {
+  PerImage<int> finest(materials.size());
+  if (!M.has_halfedge_texcoords2D()) return finest;
+  OriginProperties origins;
+  const bool has_origins = findOrigins(M, origins);
+  TextureSet lookup;  // only for the material and tile of a face
+  lookup.materials = materials;
+  lookup.face_material = face_material;
+  for (auto f : M.faces()) {
+    const int m = lookup.materialOf(has_origins ? M.property(origins.face, f) : -1);
+    if (m < 0 || size_t(m) >= sizes.size() || sizes[size_t(m)].empty()) continue;
+    std::array<Eigen::Vector2f, 3> st;
+    Eigen::Vector2d T[3];
+    int k = 0;
+    for (auto h : M.fh_range(f)) {
+      const auto& t = M.texcoord2D(h);
+      st[size_t(k)] = materials[size_t(m)].transform.leftCols<2>() * Eigen::Vector2f(t[0], t[1]) + materials[size_t(m)].transform.col(2);
+      T[k++] = layout.uv[size_t(h.idx())];
+    }
+    int tile = 0;
+    if (materials[size_t(m)].udim) tile = udimTileOf((st[0] + st[1] + st[2]) / 3.f);
+    const auto it = sizes[size_t(m)].find(tile);
+    if (it == sizes[size_t(m)].end()) continue;
+    const int level = int(std::floor(levelOfDetail(st, T, layout.width, layout.height, it->second.first, it->second.second, samples)));
+    auto [at, added] = finest[size_t(m)].emplace(tile, level);
+    if (!added) at->second = std::min(at->second, level);
+  }
+  return finest;
+}
 
 MeshEvaluator::MeshEvaluator(const TriMesh& M, const AtlasLayout& layout, const TextureSet* textures, int samples) {
   const bool uv = M.has_halfedge_texcoords2D();
@@ -154,7 +185,7 @@ int MeshEvaluator::setFaceTexture(const TextureSet& textures, int origin, bool u
   ft.image = textures.imageFor(m, (st[0] + st[1] + st[2]) / 3.f, ft.offset, ft.clamp);
   if (!ft.image) return 0;
   for (auto& c : st) c -= ft.offset;
-  ft.lod = levelOfDetail(st, T, layout.width, layout.height, *ft.image, samples);
+  ft.lod = levelOfDetail(st, T, layout.width, layout.height, ft.image->width(), ft.image->height(), samples);
   return 1;
 }
 

@@ -120,9 +120,19 @@ void TextureImage::bilinear(const Level& L, double s, double t, Wrap ws, Wrap wt
   for (int k = 0; k < 3; ++k) out[k] = (1 - ay) * ((1 - ax) * a[k] + ax * b[k]) + ay * ((1 - ax) * c[k] + ax * d[k]);
 }
 
+void TextureImage::dropFinerThan(int level) {
+  level = std::clamp(level, 0, int(levels_.size()) - 1);
+  for (int l = first_level_; l < level; ++l) {
+    levels_[size_t(l)].srgb8 = {};
+    levels_[size_t(l)].linear = {};
+  }
+  first_level_ = std::max(first_level_, level);
+}
+
 void TextureImage::sample(double s, double t, double lod, Wrap ws, Wrap wt, float out[3]) const {
   if (!std::isfinite(s) || !std::isfinite(t)) s = t = 0;
-  if (!(lod > 0)) return bilinear(levels_[0], s, t, ws, wt, out);
+  if (!(lod > first_level_)) lod = first_level_;
+  if (lod == 0) return bilinear(levels_[0], s, t, ws, wt, out);
   const double top = double(levels_.size() - 1);
   lod = std::min(lod, top);
   const int l0 = int(std::floor(lod));

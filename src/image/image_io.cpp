@@ -201,33 +201,75 @@ TextureImage readTextureImage(const TextureRef& ref, const std::string& context,
   return TextureImage::fromSrgb8(spec.width, spec.height, std::move(rgb));
 }
 
-std::shared_ptr<const TextureSet> loadTextureSet(const std::vector<Material>& materials, const std::vector<int>& face_material,
-                                                 const std::vector<std::set<int>>& used, const std::string& context) {
-  auto S = std::make_shared<TextureSet>();
-  S->materials = materials;
-  S->face_material = face_material;
-  S->images.resize(materials.size());
-  // Every image the faces use, each file once; the total checked before decoding any.
-  struct Want { size_t material; int tile; TextureRef ref; };
-  std::vector<Want> wants;
+namespace {
+
+struct WantedImage {
+  size_t material;
+  int tile;
+  TextureRef ref;
+};
+
+std::vector<WantedImage> wantedImages(const std::vector<Material>& materials, const std::vector<std::set<int>>& used) {
+  std::vector<WantedImage> wants;
   for (size_t m = 0; m < materials.size() && m < used.size(); ++m)
     for (int tile : used[m]) {
       TextureRef ref = materials[m].base_color;
       if (materials[m].udim) ref.path = udimTilePath(ref.path, tile);
       wants.push_back({m, tile, ref});
     }
+  return wants;
+}
+
+}  // namespace
+
+PerImage<std::pair<int, int>> textureSizes(const std::vector<Material>& materials, const std::vector<std::set<int>>& used,
+                                           const std::string& context) {
+  PerImage<std::pair<int, int>> sizes(materials.size());
+  for (const auto& w : wantedImages(materials, used)) {
+    OpenTexture t = openTexture(w.ref, context);
+    sizes[w.material][w.tile] = {t.in->spec().width, t.in->spec().height};
+  }
+  return sizes;
+}
+
+std::shared_ptr<const TextureSet> loadTextureSet(const std::vector<Material>& materials, const std::vector<int>& face_material,
+                                                 const std::vector<std::set<int>>& used, const std::string& context,
+                                                 const PerImage<int>* finest) {
+  auto S = std::make_shared<TextureSet>();
+  S->materials = materials;
+  S->face_material = face_material;
+  S->images.resize(materials.size());
+  // Every image the faces use, each file once; the total checked before decoding any.
+  const std::vector<WantedImage> wants = wantedImages(materials, used);
+  auto firstLevel = [&](const WantedImage& w) {
+    if (!finest || w.material >= finest->size()) return 0;
+    const auto it = (*finest)[w.material].find(w.tile);
+    return it == (*finest)[w.material].end() ? 0 : std::max(0, it->second);
+  };
   double total = 0;
   for (const auto& w : wants) {
     OpenTexture t = openTexture(w.ref, context);
     const auto& spec = t.in->spec();
-    total += TextureImage::estimateBytes(spec.width, spec.height, spec.format.basetype == OIIO::TypeDesc::UINT8);
+    total += TextureImage::estimateBytes(spec.width, spec.height, spec.format.basetype == OIIO::TypeDesc::UINT8) /
+             std::pow(4.0, firstLevel(w));
   }
   checkMemory(context, std::to_string(wants.size()) + " texture images", total);
+  // Each file once, kept down to the finest level any of its users samples.
+  auto keyOf = [](const WantedImage& w) { return w.ref.path.empty() ? "embedded:" + std::to_string(w.material) : w.ref.path; };
+  std::map<std::string, int> level;
+  for (const auto& w : wants) {
+    auto [it, added] = level.emplace(keyOf(w), firstLevel(w));
+    if (!added) it->second = std::min(it->second, firstLevel(w));
+  }
   std::map<std::string, std::shared_ptr<const TextureImage>> by_file;
   for (const auto& w : wants) {
-    const std::string key = w.ref.path.empty() ? "embedded:" + std::to_string(w.material) : w.ref.path;
+    const std::string key = keyOf(w);
     auto it = by_file.find(key);
-    if (it == by_file.end()) it = by_file.emplace(key, std::make_shared<const TextureImage>(readTextureImage(w.ref, context))).first;
+    if (it == by_file.end()) {
+      TextureImage img = readTextureImage(w.ref, context);
+      img.dropFinerThan(level[key]);
+      it = by_file.emplace(key, std::make_shared<const TextureImage>(std::move(img))).first;
+    }
     S->images[w.material][w.tile] = it->second;
   }
   return S;

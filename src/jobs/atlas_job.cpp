@@ -75,33 +75,62 @@ void addSeams(const AtlasRequest& req, MapRequest& mreq, Progress& progress, Atl
 
 // What the colour bake samples: --texture (or the Python module's array) for every face, or
 // the images of the surface's own materials (each face its own), or only the materials'
-// factors. Null when there is nothing but vertex colours or grey. `surfaces`: every part.
-std::shared_ptr<const TextureSet> sourceTextures(const AtlasRequest& req, const std::vector<const PreparedSurface*>& surfaces,
-                                                 std::string& used) {
+// factors. checkSourceTextures (before the map) reads the images' headers only, so a missing
+// one is an error before any work; loadSourceTextures (before the bake) decodes each down to
+// the finest level the bake will sample (finestLevelsSampled on every part's asset).
+}  // namespace
+
+SourceTextures checkSourceTextures(const AtlasRequest& req, const std::vector<const PreparedSurface*>& surfaces) {
+  SourceTextures T;
   const CleanMesh& C = surfaces.front()->clean;
   if (req.texture_image) {
-    used = "array";
-    return std::make_shared<const TextureSet>(TextureSet::single(TextureImage::fromLinear(*req.texture_image)));
+    T.used = "array";
+    T.set = std::make_shared<const TextureSet>(TextureSet::single(TextureImage::fromLinear(*req.texture_image)));
+    return T;
   }
   if (!req.texture.empty()) {
-    used = req.texture;
-    return std::make_shared<const TextureSet>(TextureSet::single(readTextureImage({req.texture, {}, ""}, req.map.input, req.texture_flip_v)));
+    T.used = req.texture;
+    T.set = std::make_shared<const TextureSet>(TextureSet::single(readTextureImage({req.texture, {}, ""}, req.map.input, req.texture_flip_v)));
+    return T;
   }
-  if (C.materials.empty()) return nullptr;
-  std::vector<std::set<int>> images(C.materials.size());
+  if (C.materials.empty()) return T;
+  T.images.assign(C.materials.size(), {});
   for (const PreparedSurface* S : surfaces)
     if (S->clean.has_uv) {
       const auto part = imagesUsed(S->clean.mesh, S->topology.poles, C.materials, C.face_material);
-      for (size_t m = 0; m < part.size(); ++m) images[m].insert(part[m].begin(), part[m].end());
+      for (size_t m = 0; m < part.size(); ++m) T.images[m].insert(part[m].begin(), part[m].end());
     }
-  auto set = loadTextureSet(C.materials, C.face_material, images, req.map.input);
-  for (size_t m = 0; m < images.size(); ++m)
-    if (!images[m].empty()) {
+  T.sizes = textureSizes(C.materials, T.images, req.map.input);
+  for (size_t m = 0; m < T.images.size(); ++m)
+    if (!T.images[m].empty()) {
       const TextureRef& ref = C.materials[m].base_color;
-      used += (used.empty() ? "" : ", ") + (ref.path.empty() ? std::string("embedded") : ref.path);
+      T.used += (T.used.empty() ? "" : ", ") + (ref.path.empty() ? std::string("embedded") : ref.path);
     }
-  return set;
+  // Without images: the materials alone (their factors).
+  if (std::all_of(T.images.begin(), T.images.end(), [](const std::set<int>& s) { return s.empty(); }))
+    T.set = loadTextureSet(C.materials, C.face_material, T.images, req.map.input);
+  return T;
 }
+
+void loadSourceTextures(const AtlasRequest& req, const CleanMesh& C,
+                        const std::vector<std::pair<const TriMesh*, const AtlasLayout*>>& bakes, SourceTextures& T) {
+  if (T.set || T.images.empty()) return;
+  PerImage<int> finest(C.materials.size());
+  for (const auto& [mesh, layout] : bakes) {
+    const PerImage<int> f = finestLevelsSampled(*mesh, *layout, C.materials, C.face_material, T.sizes, req.bake.samples);
+    for (size_t m = 0; m < f.size(); ++m)
+      for (const auto& [tile, level] : f[m]) {
+        auto [it, added] = finest[m].emplace(tile, level);
+        if (!added) it->second = std::min(it->second, level);
+      }
+  }
+  // An image some fan or derived surface samples but no baked face: kept whole.
+  for (size_t m = 0; m < T.images.size(); ++m)
+    for (int tile : T.images[m]) finest[m].emplace(tile, 0);
+  T.set = loadTextureSet(C.materials, C.face_material, T.images, req.map.input, &finest);
+}
+
+namespace {
 
 }  // namespace
 
@@ -183,19 +212,26 @@ AtlasResult computeAtlas(const AtlasRequest& req, Progress& progress) {
   const bool want_color = std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end();
   if ((!req.texture.empty() || req.texture_image) && !surfaces[0].clean.has_uv)
     throw InputError(fileMessage(req.map.input, "--texture given but the mesh has no UVs to sample it with"));
+  SourceTextures textures;
   if (want_color) {
     progress.begin("texture");
     std::vector<const PreparedSurface*> all;
     for (const auto& S : surfaces) all.push_back(&S);
-    R.textures = sourceTextures(req, all, R.texture_used);
+    textures = checkSourceTextures(req, all);
+    R.texture_used = textures.used;
   }
   if (surfaces.size() > 1) {
-    atlasOfParts(req, mreq, std::move(surfaces), std::move(failed), progress, R);
+    atlasOfParts(req, mreq, std::move(surfaces), std::move(failed), std::move(textures), progress, R);
     return R;
   }
   R.map.surface = std::move(surfaces[0]);
   R.part_failures = std::move(failed);
   layOutPart(req, mreq, req.layout, progress, R);
+  if (want_color) {
+    progress.begin("texture");
+    loadSourceTextures(req, R.map.surface.clean, {{&R.asset.mesh, &R.asset.layout}}, textures);
+    R.textures = textures.set;
+  }
   progress.begin("bake");
   const TriMesh& Mb = R.asset.mesh;
   MeshEvaluator eval(Mb, R.asset.layout, R.textures.get(), req.bake.samples);

@@ -226,7 +226,7 @@ void combineAssets(const std::vector<AtlasResult>& parts, const std::vector<Part
 }  // namespace
 
 void atlasOfParts(const AtlasRequest& req, const MapRequest& mreq, std::vector<PreparedSurface> surfaces,
-                  std::vector<PartFailure> failed, Progress& progress, AtlasResult& R) {
+                  std::vector<PartFailure> failed, SourceTextures textures, Progress& progress, AtlasResult& R) {
   const int longest = req.layout.power_of_two ? 1 << int(std::floor(std::log2(double(req.layout.size)))) : req.layout.size;
   double total = 0;
   std::vector<double> areas;
@@ -278,11 +278,20 @@ void atlasOfParts(const AtlasRequest& req, const MapRequest& mreq, std::vector<P
   }
   if (pk.rects.empty()) pk = packParts(sizes, W, H, gutter);  // throws the message
   R.texels_per_area = pk.texels_per_area;
+  std::vector<std::pair<const TriMesh*, const AtlasLayout*>> bakes;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    parts[k].asset.layout.width = pk.rects[k].w;
+    parts[k].asset.layout.height = pk.rects[k].h;
+    bakes.emplace_back(&parts[k].asset.mesh, &parts[k].asset.layout);
+  }
+  if (std::find(req.bake.bakes.begin(), req.bake.bakes.end(), "color") != req.bake.bakes.end()) {
+    progress.begin("texture");
+    loadSourceTextures(req, parts[0].map.surface.clean, bakes, textures);
+    R.textures = textures.set;
+  }
   progress.begin("bake");
   for (size_t k = 0; k < parts.size(); ++k) {
     AtlasResult& P = parts[k];
-    P.asset.layout.width = pk.rects[k].w;
-    P.asset.layout.height = pk.rects[k].h;
     MeshEvaluator eval(P.asset.mesh, P.asset.layout, R.textures.get(), req.bake.samples);
     if (k == 0) R.color_source = eval.colorSource();
     P.bake = bakeAtlas(P.asset.mesh, P.asset.layout, eval, req.bake);

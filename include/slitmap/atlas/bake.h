@@ -92,6 +92,13 @@ class MeshEvaluator : public SurfaceEvaluator {
   std::vector<Eigen::Vector3f> normal_, tangent_, bitangent_, face_normal_, position_, color_;
 };
 
+// The finest mip level MeshEvaluator samples each image at on this mesh and layout (the
+// coarsest face footprint of the image's faces), from the images' sizes (width, height) alone:
+// what a loader needs to decode. Images no face samples are absent.
+PerImage<int> finestLevelsSampled(const TriMesh& mesh, const AtlasLayout& layout, const std::vector<Material>& materials,
+                                  const std::vector<int>& face_material, const PerImage<std::pair<int, int>>& sizes,
+                                  int samples_per_texel);
+
 // Evaluates a target mesh that shares the slit domain with a source (a quad remesh, a limit
 // surface): the target point's (u, v) is interpolated from its corners, located in the
 // source's domain, and the source evaluated there. Transfer is a lookup in the domain.

@@ -23,6 +23,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "slitmap/io/mesh_io.h"
@@ -44,8 +45,13 @@ class TextureImage {
   bool srgb8() const { return srgb8_; }
   size_t bytes() const;
   // Linear RGB at (s, t) (t = 0 at the bottom row), trilinear at lod >= 0 (0: bilinear on
-  // the image itself).
+  // the image itself; never finer than firstLevel()).
   void sample(double s, double t, double lod, Wrap wrap_s, Wrap wrap_t, float out[3]) const;
+  // Frees the levels finer than `level`, which a bake that samples the image coarser never
+  // reads (16 tiles of 8K into one 8K atlas: level 1 and up, a quarter of the memory);
+  // width() and height() stay the image's.
+  void dropFinerThan(int level);
+  int firstLevel() const { return first_level_; }
   // The bytes a pyramid of a width x height image takes.
   static double estimateBytes(double width, double height, bool srgb8);
 
@@ -57,6 +63,7 @@ class TextureImage {
   };
   std::vector<Level> levels_;
   bool srgb8_ = false;
+  int first_level_ = 0;
   void tap(const Level& L, int x, int y, float out[3]) const;
   void bilinear(const Level& L, double s, double t, Wrap ws, Wrap wt, float out[3]) const;
   void buildMips();
@@ -86,6 +93,10 @@ struct TextureSet {
 int udimTileOf(const Eigen::Vector2f& c);
 // A UDIM pattern's file for a tile ("<UDIM>" replaced by the number).
 std::string udimTilePath(const std::string& pattern, int tile);
+
+// Per material, per tile: a value (an image's size, the finest mip level a bake samples).
+template <class T>
+using PerImage = std::vector<std::map<int, T>>;
 
 // Which images the faces of a prepared mesh (and the punctures' fans) sample: per material,
 // the tiles (0 for a plain image). Faces are matched to materials by their origins.

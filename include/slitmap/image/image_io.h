@@ -25,8 +25,15 @@ TextureImage readTextureImage(const TextureRef& ref, const std::string& context,
 // The images a surface samples (imagesUsed): each file read once, UDIM tiles by their
 // numbers, the decoded total checked against --max-memory before the first is decoded. A
 // missing or unreadable image (a tile too) is an InputError naming its file.
+// finest (finestLevelsSampled): per image the finest mip level a bake samples; the finer
+// ones are dropped as soon as the pyramid is built, and the memory check counts without them.
 std::shared_ptr<const TextureSet> loadTextureSet(const std::vector<Material>& materials, const std::vector<int>& face_material,
-                                                 const std::vector<std::set<int>>& used, const std::string& context);
+                                                 const std::vector<std::set<int>>& used, const std::string& context,
+                                                 const PerImage<int>* finest = nullptr);
+// The sizes of the images a surface samples, from their headers (the same errors as
+// loadTextureSet for a missing or unreadable one, before anything is decoded).
+PerImage<std::pair<int, int>> textureSizes(const std::vector<Material>& materials, const std::vector<std::set<int>>& used,
+                                           const std::string& context);
 
 // Reads any image as stored (no transfer function), for comparisons.
 Image readImageRaw(const std::string& path);

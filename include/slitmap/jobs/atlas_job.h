@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -77,10 +78,25 @@ AtlasResult runAtlas(const AtlasRequest& request, Progress& progress);
 // and the files.
 void checkAtlasOutput(const std::string& out_dir);
 AtlasResult computeAtlas(const AtlasRequest& request, Progress& progress);
+
+// The colour bake's source images between the check before the map (headers: a missing
+// image is an error before any work) and the decode before the bake (each image down to the
+// finest mip level the bake samples, finestLevelsSampled).
+struct SourceTextures {
+  std::shared_ptr<const TextureSet> set;        // decoded, or --texture / an array, or the factors alone
+  std::vector<std::set<int>> images;            // per material, the tiles the faces use
+  PerImage<std::pair<int, int>> sizes;          // their sizes
+  std::string used;                             // for the report
+};
+SourceTextures checkSourceTextures(const AtlasRequest& request, const std::vector<const PreparedSurface*>& surfaces);
+// Decodes into textures.set (nothing when it is set already), for bakes of these meshes in
+// these layouts.
+void loadSourceTextures(const AtlasRequest& request, const CleanMesh& clean,
+                        const std::vector<std::pair<const TriMesh*, const AtlasLayout*>>& bakes, SourceTextures& textures);
 // The multi-part part of computeAtlas: each part mapped, laid out and baked on its own, the
 // charts packed into one image (part_packing.h), the asset of all parts (atlas_parts.cpp).
 void atlasOfParts(const AtlasRequest& request, const MapRequest& map_request, std::vector<PreparedSurface> parts,
-                  std::vector<PartFailure> failed, Progress& progress, AtlasResult& result);
+                  std::vector<PartFailure> failed, SourceTextures textures, Progress& progress, AtlasResult& result);
 // Map, layout and asset of one prepared part (result.map.surface).
 void layOutPart(const AtlasRequest& request, MapRequest& map_request, const AtlasOptions& layout, Progress& progress,
                 AtlasResult& result);
