@@ -10,11 +10,12 @@
 // memory of float RGB; the files are) and each tap is decoded through a table before it is
 // weighted. Float and 16-bit images are kept as linear float.
 //
-// Why not OpenImageIO's TextureSystem: it filters the stored (sRGB-encoded) values, and a
-// lookup costs about a microsecond, 4-5 minutes for the 268M samples of an 8K atlas with 4
-// samples per texel (measured in docs/measurements.md); the table decode and the per-face
-// level of detail (one footprint per triangle, the bake is affine per triangle) make this
-// one a few tens of nanoseconds.
+// Why not OpenImageIO's TextureSystem: it filters the stored (sRGB-encoded) values, not
+// linear light, and a trilinear lookup through it took 118-156 ns against this one's 38-68 ns
+// (the same 4M random points of a 2048 tile, lod 2, one thread: 2.3-3.2x; 268M samples of an
+// 8K atlas at 4 per texel would spend 30-40 s in it; `slitmap_bench_textures lookups`,
+// docs/measurements.md). The level of detail is one footprint per triangle (the bake is affine
+// per triangle), from the source UVs' Jacobian over the atlas UVs.
 #pragma once
 
 #include <Eigen/Core>
