@@ -143,7 +143,7 @@ slitmap_stage(displace src/displace/surface_distance.cpp src/displace/displaceme
 target_link_libraries(slitmap_displace PUBLIC slitmap_cage slitmap_atlas)
 
 # The jobs of the core: `map` as one call, the JSON reports.
-slitmap_stage(jobs src/jobs/pipeline.cpp src/jobs/report.cpp src/jobs/cage_job.cpp)
+slitmap_stage(jobs src/jobs/pipeline.cpp src/jobs/report.cpp src/jobs/cage_job.cpp src/jobs/quad_job.cpp)
 target_link_libraries(slitmap_jobs PUBLIC slitmap_displace slitmap_cage slitmap_atlas nlohmann_json::nlohmann_json)
 
 # Everything up to the bakes, without OpenImageIO (its libraries cost 0.36 s per start).

@@ -19,6 +19,7 @@
 #include "slitmap/jobs/atlas_job.h"
 #include "slitmap/jobs/textured_scan_job.h"
 #include "test_util.h"
+#include <nlohmann/json.hpp>
 
 using namespace slitmap;
 using namespace slitmap::test;
@@ -440,6 +441,23 @@ TEST(Parts, CorpusCharacterAndRangeScanKeepEveryPart) {
     EXPECT_EQ(long(origins.size()), component_faces) << f;
     EXPECT_EQ(r.asset.layout.stretch.flipped, 0) << f;
     if (std::string(f) != "ogre.obj") continue;  // (lato000's even layout alone takes 18 s: one GLB is enough)
+    // Quads: every part remeshed (its share of the count), one OBJ group per part.
+    const std::string qobj = (dir / "ogre_quads.obj").string();
+    RunResult q = runCli("quad " + corpus(f) + " -o " + qobj + " --quads 6000 --quiet --json " + qobj + ".json");
+    ASSERT_EQ(q.exit_code, 0) << q.err;
+    const auto qj = nlohmann::json::parse(readBytes(qobj + ".json"));
+    EXPECT_EQ(long(qj["parts"]["mapped"].size()), want_parts);
+    long groups = 0, quads = 0;
+    for (const auto& p : qj["parts"]["mapped"]) {
+      EXPECT_GT(p["quads"].get<long>(), 0);
+      EXPECT_EQ(p["flipped"].get<long>(), 0) << p.dump();
+      quads += p["quads"].get<long>();
+    }
+    const std::string qtext = readBytes(qobj);
+    for (size_t at = qtext.find("\no part_"); at != std::string::npos; at = qtext.find("\no part_", at + 1)) ++groups;
+    EXPECT_EQ(groups, want_parts);
+    EXPECT_EQ(qj["parts"]["quads"].get<long>(), quads);
+    std::printf("%s: %ld quads in %ld groups\n", f, quads, groups);
     const std::string glb = (dir / (std::string(f) + ".glb")).string();
     ASSERT_EQ(runCli("export " + corpus(f) + " -o " + glb + " --size 1024 --quiet").exit_code, 0) << f;
     const std::string cmd = "node " + std::string(SLITMAP_SOURCE_DIR) + "/tools/clients/validate.mjs " + glb + " > " + glb + ".v 2>&1";

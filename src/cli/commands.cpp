@@ -16,6 +16,7 @@
 #include "slitmap/quad/quad_quality.h"
 #include "slitmap/quad/quad_remesh.h"
 #include "slitmap/jobs/report.h"
+#include "slitmap/jobs/quad_job.h"
 
 namespace slitmap::cli {
 
@@ -92,8 +93,9 @@ int cmdMap(const std::vector<std::string>& argv) {
 
 int cmdQuad(const std::vector<std::string>& argv) {
   std::set<std::string> values = kCommonValues;
-  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--solver", "--quads", "--edge-length", "--grade", "--adapt", "--max-edge"});
-  Args a("quad", argv, values, {"--quiet", "--allow-external-files"});
+  values.insert({"-o", "--output", "--outer", "--inner", "--ordering", "--solver", "--quads", "--edge-length", "--grade", "--adapt", "--max-edge",
+                 "--min-part"});
+  Args a("quad", argv, values, {"--quiet", "--allow-external-files", "--keep-fragments"});
   if (a.help()) {
     std::printf("usage: slitmap quad MESH -o QUAD.obj|QUAD.ply [--quads N | --edge-length L] [options]\n\n"
                 "Quad remesh traced from the iso-lines of Re and Im of the parallel slit map: rows at\n"
@@ -111,6 +113,9 @@ int cmdQuad(const std::vector<std::string>& argv) {
                 "                     corner adds one valence-3 and one valence-5 vertex); auto\n"
                 "                     (default): when p95/p50 of the square grid's quad sizes exceeds 5\n"
                 "  --max-edge L       refine every quad longer than L (mesh units; up to 16x finer)\n"
+                "  --min-part F, --keep-fragments  every part of a multi-part mesh is remeshed (as for\n"
+                "                     atlas), each with its share of --quads by area; one OBJ group per part;\n"
+                "                     --component K: that one only\n"
                 "  --outer I --inner J --ordering O --solver S --json FILE  as for map\n%s",
                 kCommonHelp);
     return 0;
@@ -127,25 +132,53 @@ int cmdQuad(const std::vector<std::string>& argv) {
   if (a.has("--quads") && a.has("--edge-length")) throw InputError("quad: give --quads or --edge-length, not both");
   const MapRequest req = mapRequest(a, input);
   Progress progress(a.has("--quiet"));
-  MapResult r = runSlitMap(req, progress);
-  const TriMesh& M = r.surface.clean.mesh;
-  progress.begin("locator");
-  DomainLocator loc(M, r.map);
+  // Every part of a multi-part mesh (--component K: that one only).
+  std::vector<PartFailure> failed;
+  std::vector<MapResult> maps;
+  if (req.clean.component >= 0) {
+    maps.push_back(runSlitMap(req, progress));
+  } else {
+    PartRule rule;
+    rule.min_share = a.getDouble("--min-part", rule.min_share);
+    if (!(rule.min_share >= 0 && rule.min_share <= 1)) throw InputError("--min-part must be between 0 and 1");
+    rule.keep_fragments = a.has("--keep-fragments");
+    maps = mapParts(req, rule, progress, failed);
+  }
   progress.begin("quad");
-  qo.poles = r.surface.topology.poles;
-  const QuadRemeshResult rr = quadRemeshFewestFlips(M, r.map, loc, qo, gradings);
+  std::vector<const MapResult*> ptrs;
+  for (const auto& m : maps) ptrs.push_back(&m);
+  const std::vector<QuadRemeshResult> parts = quadParts(ptrs, qo, gradings);
+  progress.begin("write");
+  std::vector<QuadPart> files;
+  for (size_t k = 0; k < parts.size(); ++k) files.push_back({&parts[k].quads, maps[k].map.log_rho});
+  writeQuadObj(out, files);
+  progress.end();
+  const QuadRemeshResult& rr = parts[0];
   const QuadMesh& q = rr.quads;
   const QuadQuality& qq = rr.quality;
-  progress.begin("write");
-  writeQuadObj(out, q, r.map.log_rho);
-  progress.end();
+  long total = 0, irregular = 0, flipped = 0, nonmanifold = 0;
+  for (const auto& p : parts)
+    total += p.quality.quads, irregular += p.quality.irregular_vertices, flipped += p.quality.flipped,
+        nonmanifold += p.quality.nonmanifold;
   std::printf("%s: %ld quads (%d columns x %d rows), %ld irregular vertices, corner angles %.1f/%.1f/%.1f deg, "
               "flipped %ld, non-manifold %ld, Hausdorff %.2e of the diagonal\n",
               out.c_str(), qq.quads, q.columns, q.rows - 1, qq.irregular_vertices, qq.angle_min, qq.angle_mean, qq.angle_max,
               qq.flipped, qq.nonmanifold, qq.hausdorff);
+  if (parts.size() > 1)
+    std::printf("%s: %zu parts in all: %ld quads, %ld irregular vertices, flipped %ld, non-manifold %ld\n", out.c_str(),
+                parts.size(), total, irregular, flipped, nonmanifold);
   if (a.has("--json")) {
-    nlohmann::json j = mapReport(r, progress);
+    nlohmann::json j = mapReport(maps[0], progress);
     j["quad"] = quadReport(rr);
+    nlohmann::json list = nlohmann::json::array(), fails = nlohmann::json::array();
+    for (size_t k = 0; k < parts.size(); ++k) {
+      nlohmann::json pj = quadReport(parts[k]);
+      pj["component"] = maps[k].surface.clean.report.chosen_component;
+      pj["input_faces"] = maps[k].surface.clean.mesh.n_faces();
+      list.push_back(pj);
+    }
+    for (const auto& f : failed) fails.push_back({{"component", f.component}, {"faces", f.faces}, {"why", f.reason}});
+    j["parts"] = {{"quads", total}, {"mapped", list}, {"failed", fails}};
     writeJson(a.get("--json"), j);
   }
   return 0;

@@ -25,6 +25,7 @@
 #include "slitmap/image/image_io.h"
 #include "slitmap/jobs/report.h"
 #include "slitmap/jobs/textured_scan_job.h"
+#include "slitmap/jobs/quad_job.h"
 
 using namespace slitmap;
 using slitmap::cli::Args;
@@ -251,17 +252,24 @@ int cmdRun(const std::vector<std::string>& argv) {
                                                        a.has("--displacement") ? &disp : nullptr);
   QuadOptions qo;
   qo.quads = 4 * quads;
-  qo.poles = r.map.surface.topology.poles;
   {
+    // Every part's quads in quad.obj (one group per part, each its share of the count).
     progress.begin("quad");
-    DomainLocator loc(r.map.surface.clean.mesh, r.map.map);
-    const QuadRemeshResult rr = quadRemeshFewestFlips(r.map.surface.clean.mesh, r.map.map, loc, qo, kAutoQuadGradings);
-    const QuadMesh& q = rr.quads;
-    writeQuadObj((std::filesystem::path(out) / "quad.obj").string(), q, r.map.map.log_rho);
-    const QuadQuality& qq = rr.quality;
+    std::vector<const MapResult*> maps{&r.map};
+    for (const auto& m : r.part_maps) maps.push_back(&m);
+    const std::vector<QuadRemeshResult> parts = quadParts(maps, qo, kAutoQuadGradings);
+    std::vector<QuadPart> files;
+    for (size_t k = 0; k < parts.size(); ++k) files.push_back({&parts[k].quads, maps[k]->map.log_rho});
+    writeQuadObj((std::filesystem::path(out) / "quad.obj").string(), files);
+    const QuadQuality& qq = parts[0].quality;
+    long total = 0, irregular = 0, flipped = 0, nonmanifold = 0;
+    for (const auto& p : parts)
+      total += p.quality.quads, irregular += p.quality.irregular_vertices, flipped += p.quality.flipped,
+          nonmanifold += p.quality.nonmanifold;
     progress.end();
-    lim_quad_json = {{"file", (std::filesystem::path(out) / "quad.obj").string()}, {"quads", qq.quads},
-                     {"irregular_vertices", qq.irregular_vertices}, {"flipped", qq.flipped}, {"nonmanifold", qq.nonmanifold},
+    lim_quad_json = {{"file", (std::filesystem::path(out) / "quad.obj").string()}, {"quads", total},
+                     {"irregular_vertices", irregular}, {"flipped", flipped}, {"nonmanifold", nonmanifold},
+                     {"parts", parts.size()},
                      {"corner_angle_deg", {{"min", qq.angle_min}, {"mean", qq.angle_mean}, {"max", qq.angle_max}}},
                      {"hausdorff_rel", qq.hausdorff}};
   }

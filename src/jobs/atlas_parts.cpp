@@ -335,6 +335,7 @@ void atlasOfParts(const AtlasRequest& req, const MapRequest& mreq, std::vector<P
   // report, derived surfaces).
   R.map = std::move(parts[0].map);
   R.layout = std::move(parts[0].layout);
+  for (size_t k = 1; k < parts.size(); ++k) R.part_maps.push_back(std::move(parts[k].map));
   progress.end();
 }
 

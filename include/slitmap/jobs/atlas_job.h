@@ -64,6 +64,7 @@ struct AtlasResult {
   // A multi-part asset: every part (map and layout above are the largest part's; asset,
   // bake and vertex frames hold them all), the parts that failed, the packing's density.
   std::vector<PartSummary> parts;
+  std::vector<MapResult> part_maps;  // the maps of the parts after the largest (in parts' order)
   std::vector<PartFailure> part_failures;
   double texels_per_area = 0;
 };
